@@ -1,11 +1,12 @@
 """Scenario classes: one per lab test family. Each builds a specimen and its loading,
 drives the solver and writes summary.json + curves.csv; none defines kernels."""
 from .compression import TriaxialCompression, UniaxialCompression
+from .creep import CreepCSTBD, CreepUCS
 from .disc import CSTBD, Brazilian
 from .lifetime import ShearLifetime, TensionLifetime
 
 SCENARIOS = {cls.name: cls for cls in (UniaxialCompression, TriaxialCompression, Brazilian, CSTBD, TensionLifetime,
-                                       ShearLifetime)}
+                                       ShearLifetime, CreepUCS, CreepCSTBD)}
 
 
 def get(name: str):

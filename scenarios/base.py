@@ -44,15 +44,20 @@ class Option:
 class Progress:
     """One-line progress on stderr with an estimate of what remains."""
 
-    def __init__(self, enabled=True, stream=None):
+    def __init__(self, enabled=True, stream=None, every_s: float = 0.25):
         self.enabled = enabled
         self.stream = stream or sys.stderr
         self.t0 = time.time()
+        self.every_s, self.last = every_s, -1e9
 
     def update(self, text: str, fraction: float | None = None):
         if not self.enabled:
             return
-        el = time.time() - self.t0
+        now = time.time()
+        if now - self.last < self.every_s:  # at most a few lines per second
+            return
+        self.last = now
+        el = now - self.t0
         eta = ""
         if fraction and 0.02 < fraction < 1:
             eta = f" | ~{el * (1 - fraction) / fraction:.0f} s left"

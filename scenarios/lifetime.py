@@ -94,7 +94,7 @@ class TensionLifetime(Scenario):
         prog = Progress(progress)
         top = asm.nodes_tagged("top")
 
-        def record(s, c):
+        def record(s, c, loop=None):
             fc = model.failed_counts()
             rows["time_s"].append(c.time)
             rows["failed_tension"].append(fc["tension"])

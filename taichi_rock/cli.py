@@ -22,16 +22,40 @@ def _parse_sets(items):
 def cmd_run(args):
     import scenarios
     from taichi_rock.params import SolverSettings
+    from taichi_rock import io
+    from taichi_rock.params import ParameterError
+    sets = _parse_sets(args.set)
+    if args.resume:  # the folder's run.json says what was run; only the resume flag is added
+        out = pathlib.Path(args.resume)
+        if not (out / "run.json").exists():
+            raise ParameterError(f"--resume {out}: no run.json there (not a results folder of taichi-rock run)")
+        spec = json.loads((out / "run.json").read_text())
+        args.scenario, args.rock, args.seed, args.resolution = (spec[k] for k in ("scenario", "rock", "seed",
+                                                                                  "resolution"))
+        args.arch, args.precision = spec["arch"], spec["precision"]
+        sets = {**spec["options"], **sets, "resume": "true"}
+    elif args.scenario is None:
+        raise ParameterError("give a scenario (taichi-rock list shows them) or --resume DIR")
     cls = scenarios.get(args.scenario)
+    if "resume" in sets and "resume" not in cls.options:
+        raise ParameterError(f"scenario {args.scenario!r} cannot be resumed (only creep scenarios checkpoint)")
+    if args.checkpoint_every is not None:
+        if "checkpoint_every_s" not in cls.options:
+            raise ParameterError(f"--checkpoint-every: scenario {args.scenario!r} does not checkpoint")
+        sets["checkpoint_every_s"] = args.checkpoint_every
     res = args.resolution
     try:
         res = float(res)
     except ValueError:
         pass
-    sc = cls(rock=args.rock, seed=args.seed, resolution=res, options=_parse_sets(args.set),
+    sc = cls(rock=args.rock, seed=args.seed, resolution=res, options=sets,
              settings=SolverSettings(), arch=args.arch, precision=args.precision)
-    out = pathlib.Path(args.out)
+    out = pathlib.Path(args.resume or args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if not args.resume:
+        io.write_json(out / "run.json", {"scenario": args.scenario, "rock": args.rock, "seed": args.seed,
+                                         "resolution": args.resolution, "arch": args.arch,
+                                         "precision": args.precision, "options": sets})
     summary = sc.run(out=out, progress=not args.quiet)
     keys = [k for k in ("scenario", "rock", "seed", "n_grains", "n_zones", "n_contacts", "steps", "wall_time_s")
             if k in summary]
@@ -93,7 +117,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="taichi-rock", description="grain-based DEM of brittle rock damage")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a scenario")
-    r.add_argument("scenario")
+    r.add_argument("scenario", nargs="?")
     r.add_argument("--rock", default="coconino", help="preset name or path to a .toml preset")
     r.add_argument("--set", action="append", metavar="NAME=VALUE", help="scenario option (SI units)")
     r.add_argument("--seed", type=int, default=0)
@@ -103,6 +127,8 @@ def main(argv=None):
     r.add_argument("--precision", choices=["f64", "f32"], default="f64")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.add_argument("--render", action="store_true", help="render crack patterns and plots after the run")
+    r.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR from its checkpoint")
+    r.add_argument("--checkpoint-every", type=float, metavar="SECONDS", help="wall seconds between checkpoints")
     r.set_defaults(func=cmd_run)
     rd = sub.add_parser("render", help="render crack patterns and plots of a results folder")
     rd.add_argument("folder")
@@ -133,8 +159,8 @@ def main(argv=None):
     except (ParameterError, FileNotFoundError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("\ninterrupted", file=sys.stderr)
+    except KeyboardInterrupt as e:
+        print(f"\n{e or 'interrupted'}", file=sys.stderr)
         return 130
 
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from .laws.contact import INTACT
+from .laws.contact import INTACT, SHEAR, TENSION
 from .laws.subcritical import charles_failure_length, charles_margin, charles_velocity, hillig_charles_rates
 from .params import ParameterError, _check_range
 
@@ -193,11 +193,8 @@ class Creep:
                 m.coh[c] = self.coh0[c] * keep
                 r = charles_margin(a, L, self.a0[c], m.sn[c], m.tau[c], self.jt0[c], self.coh0[c], m.tanphi[c],
                                    self.law.K_Ic_pa_sqrt_m, self.law.K_IIc_pa_sqrt_m)
-                if r >= 1.0 - 1e-6:  # toughness or strength criterion met: let the contact law fail it
-                    self.fail_time[c] = t_end
-                    if m.sn[c] > 0:
-                        m.jt[c] = 0.0
-                    m.coh[c] = ti.min(m.coh[c], 0.0)
+                if r >= 1.0 - 1e-6:  # toughness or strength criterion met (Eq. 4.7): the contact fails
+                    self._fail(c, TENSION if m.sn[c] > 0 else SHEAR, t_end)
 
     # ---------------------------------------------------------------- Hillig-Charles
     @ti.kernel
@@ -209,9 +206,9 @@ class Creep:
             if m.state[c] == INTACT:
                 rt, rs = hillig_charles_rates(m.sn[c], m.tau[c], self.law.beta_1t_pa_per_s, self.law.beta_2t_per_pa,
                                               self.law.beta_1s_pa_per_s, self.law.beta_2s_per_pa)
-                if rt < 0:
+                if rt < 0 and m.sn[c] > 0:  # J_T falls to a tensile stress (never to a compressive one)
                     dt = ti.min(dt, ti.max(m.jt[c] - m.sn[c], 0.0) / -rt)
-                if rs < 0:
+                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * m.tanphi[c]:  # reachable with c >= 0
                     cap = m.coh[c] - m.sn[c] * m.tanphi[c]
                     dt = ti.min(dt, ti.max(cap - ti.abs(m.tau[c]), 0.0) / (-rs))
         return dt
@@ -226,14 +223,22 @@ class Creep:
                 jt = m.jt[c] + rt * dt
                 coh = m.coh[c] + rs * dt
                 s, tau = m.sn[c], ti.abs(m.tau[c])
-                if rt < 0 and jt <= s * (1 + 1e-12):
-                    jt = ti.min(jt, s)  # reached: the mechanical law fails it in tension
-                    self.fail_time[c] = t_end
-                if rs < 0 and tau >= (coh - s * m.tanphi[c]) * (1 - 1e-12):
-                    coh = ti.min(coh, tau + s * m.tanphi[c])
-                    self.fail_time[c] = t_end
                 m.jt[c] = ti.max(jt, 0.0)
                 m.coh[c] = ti.max(coh, 0.0)
+                if s > 0 and jt <= s * (1 + 1e-12):
+                    self._fail(c, TENSION, t_end)  # strength reached (Eq. 4.9): fails in tension
+                elif tau > 0 and tau >= (coh - s * m.tanphi[c]) * (1 - 1e-12):
+                    self._fail(c, SHEAR, t_end)
+
+    @ti.func
+    def _fail(self, c, mode, t_end):
+        """Fail contact c now: the next mechanical step carries it at residual strength.
+        (Only lowering the strength to the stress would let a relaxing stress dip below it
+        and the step to the 'next failure' shrink forever.)"""
+        m = self.m
+        m.state[c] = mode
+        m.fail_step[c] = ti.cast(m.step_count[None], ti.i32)
+        self.fail_time[c] = t_end
 
     # ---------------------------------------------------------------- public
     def next_step(self) -> float:
@@ -259,36 +264,41 @@ class Creep:
 
 def run_to_failure(solver, creep: Creep, failed, t_max: float, scheme: str = "error-controlled",
                    relax_ratio: float = 1e-6, relax_steps: int = 20000, dt_min: float = 1e-5, dt_max: float = 1e2,
-                   quick_steps: int = 200, on_step=None, max_creep_steps: int = 100000) -> dict:
+                   quick_steps: int = 200, on_step=None, max_creep_steps: int = 100000, loop: dict | None = None) -> dict:
     """Alternate creep steps and mechanical relaxation until ``failed(solver, creep)`` says the
     specimen failed or ``t_max`` is reached (then the lifetime is a lower bound: censored).
 
-    Returns {lifetime_s, censored, creep_steps, mechanical_steps}."""
+    ``on_step(solver, creep, loop)`` is called after every creep step, at a consistent state:
+    ``loop`` (JSON-able: creep step count, the Eq. 4.17 step, the mechanical step count at
+    the start) together with the fields of solver, model and creep is everything needed to
+    continue, so a checkpoint written there and passed back as ``loop`` resumes the run
+    exactly. Returns {lifetime_s, censored, creep_steps, mechanical_steps}."""
     if scheme not in ("error-controlled", "thesis"):
         raise ParameterError(f"scheme = {scheme!r}; valid: 'error-controlled', 'thesis'")
-    mech0 = solver.steps
-    dt_th = dt_min
-    n = 0
-    solver.relax(relax_ratio, relax_steps)
+    if loop is None:
+        loop = {"n": 0, "dt_th": dt_min, "mech0": solver.steps}
+        solver.relax(relax_ratio, relax_steps)
+    else:
+        loop = dict(loop)
+
+    def result(censored):
+        return {"lifetime_s": creep.time, "censored": censored, "creep_steps": loop["n"],
+                "mechanical_steps": solver.steps - loop["mech0"]}
+
     while True:
         if failed(solver, creep):
-            return {"lifetime_s": creep.time, "censored": False, "creep_steps": n,
-                    "mechanical_steps": solver.steps - mech0}
-        if creep.time >= t_max or n >= max_creep_steps:
-            return {"lifetime_s": creep.time, "censored": True, "creep_steps": n,
-                    "mechanical_steps": solver.steps - mech0}
-        if scheme == "error-controlled":
-            dt = creep.next_step()
-        else:
-            dt = dt_th
+            return result(False)
+        if creep.time >= t_max or loop["n"] >= max_creep_steps:
+            return result(True)
+        dt = creep.next_step() if scheme == "error-controlled" else loop["dt_th"]
         if not math.isfinite(dt):  # nothing grows: infinite lifetime under this load
             creep.time = t_max
             continue
         dt = min(max(dt, 0.0), t_max - creep.time)
         creep.advance(dt)
-        n += 1
+        loop["n"] += 1
         used = solver.relax(relax_ratio, relax_steps)
         if scheme == "thesis":
-            dt_th = min(2.0 * dt_th, dt_max) if used <= quick_steps else dt_min
+            loop["dt_th"] = min(2.0 * loop["dt_th"], dt_max) if used <= quick_steps else dt_min
         if on_step:
-            on_step(solver, creep)
+            on_step(solver, creep, loop)

@@ -1,0 +1,61 @@
+"""Checkpoints: every Taichi field of the model, solver and creep state, plus the driving
+loop's own (JSON-able) state, in one ``.npz`` written atomically (temporary file + rename).
+
+Restoring writes the arrays back into freshly built objects of the same specimen (same
+rock, seed and resolution give the same assembly), so a resumed run continues from the
+exact bits it stopped at: on the CPU the result is identical to an uninterrupted run.
+"""
+import json
+import os
+import pathlib
+import tempfile
+
+import numpy as np
+from taichi.lang.field import Field
+
+from .params import ParameterError
+
+
+
+def fields_of(obj) -> dict:
+    """The Taichi fields held as attributes of ``obj`` (name -> field), in a fixed order."""
+    return {k: v for k, v in sorted(vars(obj).items()) if isinstance(v, Field)}
+
+
+def save(path, objects: dict, state: dict) -> pathlib.Path:
+    """Write every field of each object in ``objects`` (prefix -> object) and ``state``."""
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {f"{p}.{k}": f.to_numpy() for p, o in objects.items() for k, f in fields_of(o).items()}
+    arrays["__state__"] = np.frombuffer(json.dumps(state).encode(), dtype=np.uint8)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def load(path, objects: dict) -> dict:
+    """Restore the fields of ``objects`` from ``path``; returns the saved loop state."""
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise ParameterError(f"checkpoint {path} does not exist (nothing to resume)")
+    with np.load(path) as z:
+        for p, o in objects.items():
+            for k, f in fields_of(o).items():
+                key = f"{p}.{k}"
+                if key not in z.files:
+                    raise ParameterError(f"checkpoint {path} has no {key}: it was written by another scenario")
+                a = z[key]
+                if a.shape != f.shape and a.shape[: len(f.shape)] != tuple(f.shape):
+                    raise ParameterError(f"checkpoint {path}: {key} has shape {a.shape}, the rebuilt model "
+                                         f"{f.shape}; rock, seed, resolution or options differ from the run")
+                f.from_numpy(a)
+        return json.loads(bytes(z["__state__"]).decode())
