@@ -38,7 +38,7 @@ import numpy as np
 
 from taichi_rock import checkpoint, io
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
-from taichi_rock.creep import Creep, law_from_dict, run_to_failure
+from taichi_rock.creep import Creep, law_from_preset, run_to_failure
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
@@ -53,6 +53,7 @@ CREEP_OPTIONS = {
     "short_term_load_n_per_m": Option(0.0, "short-term peak load; 0: measure it first on the same specimen",
                                       0, None, unit="N/m"),
     "law": Option("auto", "subcritical parameter set of the rock preset (auto: HC-1, else creep-hc)"),
+    "law_overrides": Option("", "comma list param=value replacing parameters of the law set"),
     "k_ic_pa_sqrt_m": Option(0.93e6, "K_Ic for a Charles set that gives none (Kirchberg II UDEC value)",
                              0, None, lo_open=True, unit="Pa m^0.5"),
     "k_iic_pa_sqrt_m": Option(0.96e6, "K_IIc for a Charles set that gives none", 0, None, lo_open=True,
@@ -107,22 +108,15 @@ class CreepTest:
         return s["peak_load_n_per_m"], "measured on the same specimen (same rock, seed, resolution)"
 
     def law(self):
-        sets = self.rock.subcritical
-        name = self.opts["law"]
+        o = self.opts
+        name = o["law"]
         if name == "auto":
-            name = next((n for n in AUTO_LAWS if n in sets), None)
+            name = next((n for n in AUTO_LAWS if n in self.rock.subcritical), None)
             if name is None:
                 raise ParameterError(f"rock {self.rock.name!r} has no creep parameter set {AUTO_LAWS}; give "
-                                     f"--set law=NAME from {sorted(sets)}")
-        if name not in sets:
-            raise ParameterError(f"option law = {name!r}: rock {self.rock.name!r} has subcritical sets "
-                                 f"{sorted(sets)}")
-        d = dict(sets[name])
-        if d.get("law") == "charles":
-            d.setdefault("K_Ic_pa_sqrt_m", self.opts["k_ic_pa_sqrt_m"])
-            d.setdefault("K_IIc_pa_sqrt_m", self.opts["k_iic_pa_sqrt_m"])
+                                     f"--set law=NAME from {sorted(self.rock.subcritical)}")
         self.law_name = name
-        return law_from_dict(d)
+        return law_from_preset(self.rock, name, o["law_overrides"], o["k_ic_pa_sqrt_m"], o["k_iic_pa_sqrt_m"])
 
     def lateral_nodes(self, asm, lateral):
         """(left, right) nodes whose mean x gives the lateral strain: the specimen's sides, or

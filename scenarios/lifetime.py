@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from taichi_rock import geometry
-from taichi_rock.creep import Creep, law_from_dict, run_to_failure
+from taichi_rock.creep import Creep, law_from_preset, run_to_failure
 from taichi_rock.geometry.topology import PINNED, Tessellation
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
@@ -38,7 +38,10 @@ class TensionLifetime(Scenario):
                                  0, None, lo_open=True, unit="Pa m^0.5"),
         "k_iic_pa_sqrt_m": Option(0.6e6, "K_IIc for Charles when the preset gives none", 0, None, lo_open=True,
                                   unit="Pa m^0.5"),
+        "law_overrides": Option("", "comma list param=value replacing parameters of the law set"),
         "scheme": Option("error-controlled", "time-step scheme: error-controlled or thesis (Eq. 4.17)"),
+        "tolerance": Option(0.02, "error-controlled: largest RK4 step in ln(a) for cracks not failing", 0, 1,
+                            lo_open=True, hi_open=True),
         "t_max_s": Option(1e13, "time limit; a run reaching it is censored", 0, None, lo_open=True, unit="s"),
         "dt_min_s": Option(1e-5, "Eq. 4.17: minimum time step", 0, None, lo_open=True, unit="s"),
         "dt_max_s": Option(1e2, "Eq. 4.17: maximum time step", 0, None, lo_open=True, unit="s"),
@@ -46,16 +49,8 @@ class TensionLifetime(Scenario):
     shear = False
 
     def law(self):
-        sets = self.rock.subcritical
-        name = self.opts["law"]
-        if name not in sets:
-            raise ParameterError(f"option law = {name!r}: rock {self.rock.name!r} has subcritical sets "
-                                 f"{sorted(sets)}")
-        d = dict(sets[name])
-        if d.get("law") == "charles":
-            d.setdefault("K_Ic_pa_sqrt_m", self.opts["k_ic_pa_sqrt_m"])
-            d.setdefault("K_IIc_pa_sqrt_m", self.opts["k_iic_pa_sqrt_m"])
-        return law_from_dict(d)
+        o = self.opts
+        return law_from_preset(self.rock, o["law"], o["law_overrides"], o["k_ic_pa_sqrt_m"], o["k_iic_pa_sqrt_m"])
 
     def build(self):
         o = self.opts
@@ -89,7 +84,7 @@ class TensionLifetime(Scenario):
         for k in range(1, 21):  # apply the load gradually, then hold it
             self.apply(model, k / 20)
             solver.relax(1e-7, 2000)
-        creep = Creep(model, law, seed=self.seed)
+        creep = Creep(model, law, seed=self.seed, tolerance=o["tolerance"])
         rows = {"time_s": [], "failed_tension": [], "failed_shear": [], "top_displacement_m": []}
         prog = Progress(progress)
         top = asm.nodes_tagged("top")

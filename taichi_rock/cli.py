@@ -112,6 +112,25 @@ def cmd_list(args):
     return 0
 
 
+def cmd_calibrate(args):
+    from taichi_rock import calibrate as cal
+    targets = cal.parse_targets(args.targets, args.rock)
+    knobs = [k.strip() for k in args.knobs.split(",")] if args.knobs else None
+    res = args.resolution
+    try:
+        res = float(res)
+    except ValueError:
+        pass
+    r = cal.calibrate(args.rock, targets, knobs=knobs, resolution=res, seeds=tuple(range(args.seeds)),
+                      out=args.out, max_evals=args.max_evals, scheduler=args.scheduler, n_workers=args.workers,
+                      verify_seeds=args.verify_seeds, save_preset=not args.no_save,
+                      progress=lambda m: print(m, file=sys.stderr, flush=True))
+    print(json.dumps({"rock": r["rock"], "factors": r["factors"], "wall_time_s": r["wall_time_s"],
+                      "errors_vs_target": {t: v["error_vs_target"] for t, v in r["verification"].items()}}))
+    print(f"calibrated preset: {r['rock']}-calibrated (report {args.out}/report.md)")
+    return 0
+
+
 def main(argv=None):
     os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")  # stdout carries only our output
     p = argparse.ArgumentParser(prog="taichi-rock", description="grain-based DEM of brittle rock damage")
@@ -150,6 +169,20 @@ def main(argv=None):
     b.set_defaults(func=lambda a: __import__("taichi_rock.bench", fromlist=["main"]).main(a))
     from .analysis.cli_analyse import add_parser as add_analyse
     add_analyse(sub)
+    c = sub.add_parser("calibrate", help="fit micro-parameters to lab macro-properties (scipy + Dask)")
+    c.add_argument("--rock", required=True)
+    c.add_argument("--targets", default="lab", help="'lab', names (E,nu,...) or name=value pairs with units, "
+                   "e.g. sigma_c=118MPa,E=24.8GPa,nu=0.392,sigma_t=6.42MPa")
+    c.add_argument("--knobs", default=None, help="comma list of stiffness, shear_ratio, tensile, cohesion, friction")
+    c.add_argument("--resolution", default="coarse")
+    c.add_argument("--seeds", type=int, default=1, help="seeds averaged in each evaluation")
+    c.add_argument("--verify-seeds", type=int, default=3, help="seeds of the final check")
+    c.add_argument("--max-evals", type=int, default=12)
+    c.add_argument("--workers", type=int, default=None)
+    c.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    c.add_argument("--out", default="results/calibrate")
+    c.add_argument("--no-save", action="store_true", help="do not install <rock>-calibrated among the presets")
+    c.set_defaults(func=cmd_calibrate)
     ls = sub.add_parser("list", help="list scenarios and rocks")
     ls.set_defaults(func=cmd_list)
     args = p.parse_args(argv)

@@ -88,6 +88,34 @@ def law_from_dict(d: dict):
     raise ParameterError(f"subcritical law {law!r}; valid: 'charles', 'hillig-charles'")
 
 
+def law_from_preset(rock, name: str, overrides: str = "", k_ic: float | None = None,
+                    k_iic: float | None = None):
+    """The law of the rock preset's ``[subcritical.NAME]`` set; ``overrides`` is a comma list
+    ``param=value`` replacing its parameters (e.g. ``n_I=30,A_I_m_per_s=1e-8``); K_Ic, K_IIc
+    fill a Charles set that states none."""
+    sets = rock.subcritical
+    if name not in sets:
+        raise ParameterError(f"option law = {name!r}: rock {rock.name!r} has subcritical sets {sorted(sets)}")
+    d = dict(sets[name])
+    for item in [t.strip() for t in (overrides or "").split(",") if t.strip()]:
+        if "=" not in item:
+            raise ParameterError(f"law_overrides: {item!r} is not name=value")
+        k, v = (x.strip() for x in item.split("=", 1))
+        allowed = set(CharlesParams.__dataclass_fields__) | set(HilligCharlesParams.__dataclass_fields__)
+        if k not in allowed:
+            raise ParameterError(f"law_overrides: unknown parameter {k!r}; valid: {sorted(allowed)}")
+        try:
+            d[k] = float(v)
+        except ValueError:
+            raise ParameterError(f"law_overrides: {k} = {v!r} is not a number") from None
+    if d.get("law") == "charles":
+        if k_ic is not None:
+            d.setdefault("K_Ic_pa_sqrt_m", k_ic)
+        if k_iic is not None:
+            d.setdefault("K_IIc_pa_sqrt_m", k_iic)
+    return law_from_dict(d)
+
+
 @ti.data_oriented
 class Creep:
     """Degradation state of a model's contacts and the creep-step kernels.

@@ -60,8 +60,9 @@ def _client(scheduler, n_workers):
 
 
 def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None, retries: int = 2,
-              out_root=None, resume: bool = True, table: str | None = None) -> list:
-    """Run every spec through Dask and return one row per spec (``status`` ok / failed / skipped)."""
+              out_root=None, resume: bool = True, table: str | None = None, client=None) -> list:
+    """Run every spec through Dask and return one row per spec (``status`` ok / failed / skipped).
+    ``client``: an open ``dask.distributed.Client`` to reuse (it is left open)."""
     from dask.distributed import as_completed
     specs = [s if isinstance(s, RunSpec) else RunSpec(**s) for s in specs]
     rows, todo = {}, []
@@ -72,7 +73,9 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
                 rows[s.key()] = {"status": "skipped (already done)", **json.load(fh), "run": s.key()}
         else:
             todo.append(s)
-    client, cluster = _client(scheduler, n_workers)
+    own = client is None
+    if own:
+        client, cluster = _client(scheduler, n_workers)
     try:
         futs = {client.submit(run_one, asdict(s), None if out_root is None else str(out_root), key=f"run-{s.key()}",
                               retries=retries, pure=False): s for s in todo}
@@ -84,9 +87,10 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
                 rows[s.key()] = {"status": "failed", "run": s.key(), "error": f"{type(e).__name__}: {e}",
                                  "traceback": "".join(traceback.format_exception_only(type(e), e))}
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        if own:
+            client.close()
+            if cluster is not None:
+                cluster.close()
     ordered = [rows[s.key()] for s in specs]
     if table:
         write_table(table, ordered)

@@ -79,17 +79,25 @@ def energies(folder, png=None):
 def lifetime_vs_load(rows, png, x_key="stress_pa", x_label="stress (MPa)", x_scale=1e-6, lab=None):
     """Lifetime (log) against load for simulated runs (``rows``: dicts with ``lifetime_s``,
     ``censored`` and ``x_key``) and optional lab points; censored points are drawn as
-    lower bounds (triangles pointing up). Returns the PNG path and the points drawn."""
+    lower bounds (triangles pointing up). ``rows`` and ``lab`` may also be dicts
+    {label: list of dicts} to draw several series on one plot. Returns the PNG path and
+    the points drawn."""
     fig, ax = plt.subplots(figsize=(4.8, 3.6), dpi=150)
     drawn = {"simulated": 0, "censored": 0, "lab": 0}
-    for series, style, label in ((rows, "ko", "simulation"), (lab or [], "rs", "lab")):
-        x = np.array([r[x_key] for r in series], float) * x_scale
-        t = np.array([r["lifetime_s"] for r in series], float)
-        c = np.array([bool(r.get("censored")) for r in series])
+    sim = rows if isinstance(rows, dict) else {"simulation": rows}
+    labs = lab if isinstance(lab, dict) else {"lab": lab or []}
+    styles = iter(["ko", "bD", "gv", "m<", "c>"])
+    lab_styles = iter(["rs", "yp", "rh", "yH"])
+    series = [(r, next(styles), k, "simulated") for k, r in sim.items()] + \
+             [(r, next(lab_styles), k, "lab") for k, r in labs.items()]
+    for pts, style, label, kind in series:
+        x = np.array([r[x_key] for r in pts], float) * x_scale
+        t = np.array([r["lifetime_s"] for r in pts], float)
+        c = np.array([bool(r.get("censored")) for r in pts])
         if len(x):
             ax.semilogy(x[~c], t[~c], style, label=label)
             ax.semilogy(x[c], t[c], style[0] + "^", mfc="none", label=f"{label}, censored (lower bound)")
-            drawn["lab" if series is lab else "simulated"] += int((~c).sum())
+            drawn[kind] += int((~c).sum())
             drawn["censored"] += int(c.sum())
     ax.set_xlabel(x_label)
     ax.set_ylabel("lifetime (s)")

@@ -66,20 +66,62 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
                 extra={k: v for k, v in d.items() if k not in known})
 
 
-def load(name_or_path: str | os.PathLike) -> Rock:
-    """Load a shipped preset by name (``coconino``, ``ldb``, ...) or a TOML file by path."""
+def _toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def dumps(d: dict) -> str:
+    """TOML text of a preset dict (scalars, lists, tables, arrays of tables, one level of
+    sub-tables): the inverse of the loader, for calibrated presets."""
+    def block(header, table, arr=False):
+        lines = [f"[[{header}]]" if arr else f"[{header}]"] if header else []
+        subs = []
+        for k, v in table.items():
+            if isinstance(v, dict):
+                subs.append((f"{header}.{k}" if header else k, v, False))
+            elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+                subs.extend((f"{header}.{k}" if header else k, x, True) for x in v)
+            else:
+                lines.append(f"{k} = {_toml_value(v)}")
+        out = ["\n".join(lines)] if lines else []
+        for h, t, a in subs:
+            out.append(block(h, t, a))
+        return "\n\n".join(out)
+    return block("", d) + "\n"
+
+
+def load_dict(name_or_path) -> tuple[dict, pathlib.Path]:
+    """The raw preset dict (as in the TOML file) and its path."""
+    p = _path(name_or_path)
+    try:
+        with open(p, "rb") as fh:
+            return tomllib.load(fh), p
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError(f"rock file {str(p)!r} is not valid TOML: {e}") from None
+
+
+def _path(name_or_path) -> pathlib.Path:
     p = pathlib.Path(name_or_path)
     if p.suffix == ".toml" or p.exists():
         if not p.exists():
             raise ParameterError(f"rock file {str(p)!r} does not exist")
-    else:
-        p = DATA_DIR / f"{name_or_path}.toml"
-        if not p.exists():
-            raise ParameterError(f"unknown rock {str(name_or_path)!r}; valid names: {', '.join(available())} "
-                                 f"(or a path to a .toml preset)")
-    try:
-        with open(p, "rb") as fh:
-            d = tomllib.load(fh)
-    except tomllib.TOMLDecodeError as e:
-        raise ParameterError(f"rock file {str(p)!r} is not valid TOML: {e}") from None
+        return p
+    p = DATA_DIR / f"{name_or_path}.toml"
+    if not p.exists():
+        raise ParameterError(f"unknown rock {str(name_or_path)!r}; valid names: {', '.join(available())} "
+                             f"(or a path to a .toml preset)")
+    return p
+
+
+def load(name_or_path: str | os.PathLike) -> Rock:
+    """Load a shipped preset by name (``coconino``, ``ldb``, ...) or a TOML file by path."""
+    d, p = load_dict(name_or_path)
     return from_dict(d, default_name=p.stem)

@@ -1,0 +1,133 @@
+"""Kirchberg II creep lifetimes vs load ratio beside the lab (Tables 4.4 and 4.5), and the
+time-step scheme comparison (issue #4, items 5 and 6). Regenerate with
+
+    python -m scenarios.creep_series --out results/creep-kirchberg --doc docs/creep.md
+
+1. The short-term strength of the specimen (UCS and CSTBD Mode I, same seed and
+   resolution) is measured once; every creep run is loaded to ``ratio`` x that strength.
+2. creep-ucs at the Table 4.5 load ratios and creep-cstbd at the Table 4.4 ratios (plus
+   higher ones), with the law ``--law`` (default HC-1 of Table 4.6), through Dask.
+3. One plot of lifetime vs load ratio with the lab points, censored ones as lower bounds.
+4. Scheme comparison on one creep case: the error-controlled scheme vs Eq. 4.17 at several
+   dt_max, lifetimes and mechanical step counts.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import pathlib
+import time
+
+from taichi_rock import io
+from taichi_rock.sweep import RunSpec, run_sweep
+
+LAB = pathlib.Path(__file__).resolve().parent.parent / "taichi_rock" / "labdata" / "thesis_lab_data.csv"
+UCS_RATIOS = (0.73, 0.75, 0.78, 0.81, 0.84, 0.89, 0.95)
+CSTBD_RATIOS = (0.80, 0.84, 0.86, 0.88, 0.90, 0.92, 0.96)
+CSTBD_GEOMETRY = {"diameter_m": 0.075, "alpha": 0.61}
+# (scheme, dt_max_s) of the scheme comparison; dt_max only matters for Eq. 4.17
+SCHEME_CASES = (("error-controlled", 1e3), ("thesis", 1e3), ("thesis", 1.0), ("thesis", 0.1), ("thesis", 0.01))
+
+
+def lab_lifetimes(test: str) -> list:
+    with open(LAB) as fh:
+        return [{"load_ratio": float(r["load_ratio"]), "lifetime_s": float(r["value"]),
+                 "censored": r["censored"] == "true"} for r in csv.DictReader(fh)
+                if r["rock"] == "kirchberg" and r["test"] == test and r["observable"] == "lifetime"]
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m scenarios.creep_series", description=__doc__.split("\n\n")[0])
+    p.add_argument("--rock", default="kirchberg")
+    p.add_argument("--law", default="HC-1")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resolution", default="coarse")
+    p.add_argument("--t-max", type=float, default=1e10)
+    p.add_argument("--out", default="results/creep-kirchberg")
+    p.add_argument("--doc", default="docs/creep.md")
+    p.add_argument("--workers", type=int, default=None)
+    a = p.parse_args(argv)
+    t0 = time.time()
+    out = pathlib.Path(a.out)
+    res = a.resolution
+    common = dict(rock=a.rock, seed=a.seed, resolution=res)
+    short = run_sweep([RunSpec("ucs", name="short-term-ucs", **common),
+                       RunSpec("cstbd", options=dict(CSTBD_GEOMETRY), name="short-term-cstbd", **common)],
+                      n_workers=a.workers, out_root=out)
+    p_ucs, p_cstbd = (r["peak_load_n_per_m"] for r in short)
+    base = {"law": a.law, "t_max_s": a.t_max, "checkpoint_every_s": 0.0}
+    specs = [RunSpec("creep-ucs", options={**base, "load_ratio": r, "short_term_load_n_per_m": p_ucs},
+                     name=f"creep-ucs_{r:.2f}", **common) for r in UCS_RATIOS]
+    specs += [RunSpec("creep-cstbd", options={**base, **CSTBD_GEOMETRY, "load_ratio": r,
+                                              "short_term_load_n_per_m": p_cstbd},
+                      name=f"creep-cstbd_{r:.2f}", **common) for r in CSTBD_RATIOS]
+    sc_common = dict(rock="single_contact", seed=a.seed, resolution="thesis")
+    scheme_specs = [RunSpec("tension-lifetime", options={"law": "single-contact-hc", "stress_pa": 5e6, "scheme": sch,
+                                                         "dt_max_s": dtm, "t_max_s": 1e6},
+                            name=f"scheme_hc_{sch}_{dtm:g}", **sc_common)
+                    for sch, dtm in SCHEME_CASES]
+    scheme_specs += [RunSpec("tension-lifetime", options={"law": "single-contact-tension", "stress_pa": 8e6,
+                                                          "tolerance": tol, "t_max_s": 1e10},
+                             name=f"scheme_charles_tol{tol:g}", **sc_common) for tol in (0.04, 0.02, 0.01)]
+    rows = run_sweep(specs + scheme_specs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
+    creep_rows, scheme_rows = rows[:len(specs)], rows[len(specs):]
+    ok = [r for r in creep_rows if r["status"] != "failed"]
+    from viz.plots import lifetime_vs_load
+    png, drawn = lifetime_vs_load(
+        {f"creep-ucs ({a.law})": [r for r in ok if r["scenario"] == "creep-ucs"],
+         f"creep-cstbd ({a.law})": [r for r in ok if r["scenario"] == "creep-cstbd"]},
+        out / "lifetime_vs_load_ratio.png", x_key="load_ratio", x_label="load ratio", x_scale=1.0,
+        lab={"lab uniaxial creep (Table 4.5)": lab_lifetimes("creep-ucs"),
+             "lab CSTBD Mode-I (Table 4.4)": lab_lifetimes("creep-cstbd")})
+    lines = [f"# Kirchberg II creep: lifetimes vs load ratio ({a.law}, seed {a.seed}, resolution {res})", "",
+             f"Generated by `python -m scenarios.creep_series --law {a.law} --resolution {res}` in "
+             f"{time.time() - t0:.0f} s wall. Short-term strength of the same specimen: UCS "
+             f"{p_ucs / 0.05 / 1e6:.1f} MPa, CSTBD Mode-I peak load {p_cstbd / 1e3:.1f} kN/m. Plot: "
+             f"`{png}`.", "",
+             "| test | load ratio | lifetime (s) | censored | creep steps | mechanical steps | stages found | lab |",
+             "|---|---|---|---|---|---|---|---|"]
+    labs = {"creep-ucs": lab_lifetimes("creep-ucs"), "creep-cstbd": lab_lifetimes("creep-cstbd")}
+    for r in creep_rows:
+        if r["status"] == "failed":
+            lines.append(f"| {r['run']} | | failed: {r['error']} | | | | | |")
+            continue
+        lab = [x for x in labs[r["scenario"]] if abs(x["load_ratio"] - r["load_ratio"]) < 1e-6]
+        labtxt = "; ".join(f"{x['lifetime_s']:.4g}{'+' if x['censored'] else ''}" for x in lab) or "-"
+        lines.append(f"| {r['scenario']} | {r['load_ratio']:.2f} | {r['lifetime_s']:.4g} | {r['censored']} | "
+                     f"{r['creep_steps']} | {r['mechanical_steps']} | {r['stages']['stages_found']} | {labtxt} |")
+    hc_rows = [r for r in scheme_rows if r["run"].startswith("scheme_hc")]
+    ch_rows = [r for r in scheme_rows if r["run"].startswith("scheme_charles")]
+    ec = next((r for r in hc_rows if r["status"] != "failed" and r["scheme"] == "error-controlled"), None)
+    lines += ["", "## Time-step schemes", "",
+              "Single contact line under constant tension (tension-lifetime, Hillig-Charles set single-contact-hc, "
+              "5 MPa). The error-controlled scheme steps exactly to the next contact failure (exact for "
+              "Hillig-Charles under frozen stress); Eq. 4.17 with dt_min = 1e-5 s and the dt_max shown.", "",
+              "| scheme | dt_max (s) | lifetime (s) | vs error-controlled | creep steps | mechanical steps |",
+              "|---|---|---|---|---|---|"]
+    for r in hc_rows:
+        if r["status"] == "failed":
+            lines.append(f"| {r['run']} | failed: {r['error']} | | | | |")
+            continue
+        rel = f"{100 * (r['lifetime_s'] / ec['lifetime_s'] - 1):+.2f} %" if ec else "-"
+        lines.append(f"| {r['scheme']} | {r['options']['dt_max_s']:g} | {r['lifetime_s']:.6g} | {rel} | "
+                     f"{r['creep_steps']} | {r['mechanical_steps']} |")
+    lines += ["", "Tolerance of the error-controlled scheme, Charles set single-contact-tension at 8 MPa (the "
+              "tolerance bounds the RK4 step in ln a of the cracks that do not fail in a step):", "",
+              "| tolerance | lifetime (s) | change vs previous | creep steps | mechanical steps |", "|---|---|---|---|---|"]
+    prev = None
+    for r in ch_rows:
+        if r["status"] == "failed":
+            lines.append(f"| {r['run']} | failed: {r['error']} | | | |")
+            continue
+        ch = f"{100 * (r['lifetime_s'] / prev - 1):+.3f} %" if prev else "-"
+        prev = r["lifetime_s"]
+        lines.append(f"| {r['options']['tolerance']:g} | {r['lifetime_s']:.6g} | {ch} | {r['creep_steps']} | "
+                     f"{r['mechanical_steps']} |")
+    text = "\n".join(lines) + "\n"
+    io.atomic_write_text(a.doc, text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,334 @@
+"""Calibration of micro-parameters to lab macro-properties (``taichi-rock calibrate``).
+
+Knobs (multiplicative factors on the preset, the same factor for every mineral and mineral
+pair, so the heterogeneity contrast of the preset is kept):
+
+* ``stiffness``: grain bulk and shear moduli and contact kn, ks together. Linear elasticity
+  makes E proportional to it exactly, with Poisson's ratio unchanged.
+* ``shear_ratio``: contact ks alone (ks/kn); moves Poisson's ratio (and E a little).
+* ``tensile``: contact tensile strength J_T and its residual; moves sigma_t, K_Ic.
+* ``cohesion``: contact cohesion J_C and its residual; moves sigma_c, K_IIc.
+* ``friction``: tan(phi) and tan(phi_r); moves sigma_c and the triaxial slope.
+
+For a fixed stiffness, scaling every strength by k scales every peak stress by k (the
+quasi-static model has no other stress scale), so in log space the problem is close to
+linear and nearly diagonal. The optimiser is ``scipy.optimize.least_squares`` (trust
+region reflective) on log factors with residuals log(simulated / target); its Jacobian is
+by forward differences whose runs all go to Dask at once (both cores, or a cluster), and
+each residual evaluation runs its tests side by side too.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import hashlib
+import math
+import pathlib
+import re
+import time
+
+import numpy as np
+
+from . import io, rocks
+from .params import ParameterError
+
+KNOBS = ("stiffness", "shear_ratio", "tensile", "cohesion", "friction")
+
+# target name -> (scenario, options, summary key, SI unit label)
+TARGETS = {
+    "sigma_c": ("ucs", {}, "peak_stress_pa", "Pa"),
+    "E": ("ucs", {}, "youngs_modulus_pa", "Pa"),
+    "nu": ("ucs", {}, "poisson_ratio", ""),
+    "sigma_t": ("brazilian", {"diameter_m": 0.05}, "tensile_strength_pa", "Pa"),
+    "K_Ic": ("cstbd", {"theta_deg": 0.0}, "k_ic_pa_sqrt_m", "Pa m^0.5"),
+    "K_IIc": ("cstbd", {"mode2": True}, "k_iic_pa_sqrt_m", "Pa m^0.5"),
+}
+
+UNITS = {"mpa": 1e6, "gpa": 1e9, "pa": 1.0, "kpa": 1e3, "mpa*m^0.5": 1e6, "mpam^0.5": 1e6, "": 1.0}
+
+# lab targets per rock (labdata; Coconino: Lee 2007 where the two labs disagree)
+LAB_TARGETS = {
+    "coconino": {"sigma_c": 118.045e6, "E": 24.8e9, "nu": 0.392, "sigma_t": 6.42e6, "K_Ic": 0.592e6,
+                 "K_IIc": 0.502e6},
+    "kirchberg": {"sigma_c": 193.35e6, "E": 62.64e9, "nu": 0.22, "sigma_t": 12.58e6, "K_Ic": 1.133e6},
+}
+
+# specimen geometry per rock for the target tests (as in the thesis)
+GEOMETRY = {
+    "coconino": {"cstbd": {"diameter_m": 0.05, "alpha": 0.3}, "mode2_deg": 27.2, "mode2_method": "atkinson"},
+    "kirchberg": {"cstbd": {"diameter_m": 0.075, "alpha": 0.61}, "mode2_deg": 19.5, "mode2_method": "dong"},
+    "ldb": {"ucs": {"width_m": 0.0317, "height_m": 0.0634, "platen_friction_deg": 25.0},
+            "cstbd": {"diameter_m": 0.075, "alpha": 0.3}, "mode2_deg": 27.2, "mode2_method": "atkinson"},
+}
+
+
+def parse_targets(text: str, rock: str) -> dict:
+    """``sigma_c=118MPa,E=24.8GPa,nu=0.392`` (units MPa, GPa, Pa; K in MPa*m^0.5), or
+    ``lab`` for the shipped lab values of ``rock``, or a comma list of names for a subset."""
+    out = {}
+    for item in [t.strip() for t in text.split(",") if t.strip()]:
+        if item == "lab":
+            if rock not in LAB_TARGETS:
+                raise ParameterError(f"--targets lab: no shipped lab targets for rock {rock!r}; known: "
+                                     f"{sorted(LAB_TARGETS)}; give name=value pairs")
+            out.update(LAB_TARGETS[rock])
+            continue
+        if "=" not in item:
+            if item in TARGETS and rock in LAB_TARGETS and item in LAB_TARGETS[rock]:
+                out[item] = LAB_TARGETS[rock][item]
+                continue
+            raise ParameterError(f"target {item!r}: expected name=value with name in {sorted(TARGETS)}")
+        k, v = (x.strip() for x in item.split("=", 1))
+        if k not in TARGETS:
+            raise ParameterError(f"target {k!r} unknown; valid: {sorted(TARGETS)}")
+        m = re.fullmatch(r"([-+]?[0-9.]+(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z][A-Za-z*^.0-9]*)?", v)
+        if not m:
+            raise ParameterError(f"target {k} = {v!r} is not a number with an optional unit")
+        unit = (m.group(2) or "").lower()
+        if unit not in UNITS:
+            raise ParameterError(f"target {k}: unknown unit {unit!r}; use MPa, GPa, Pa or MPa*m^0.5")
+        val = float(m.group(1)) * UNITS[unit]
+        if not val > 0:
+            raise ParameterError(f"target {k} = {v!r} must be positive")
+        out[k] = val
+    if not out:
+        raise ParameterError("no targets given")
+    return out
+
+
+def scaled_preset(d: dict, factors: dict) -> dict:
+    """A copy of the raw preset dict with the knob factors applied."""
+    d = copy.deepcopy(d)
+    f = {k: float(factors.get(k, 1.0)) for k in KNOBS}
+
+    def contact(c):
+        for k in ("normal_stiffness_pa_per_m", "shear_stiffness_pa_per_m"):
+            if k in c:
+                c[k] *= f["stiffness"]
+        if "shear_stiffness_pa_per_m" in c:
+            c["shear_stiffness_pa_per_m"] *= f["shear_ratio"]
+        for k in ("tensile_strength_pa", "residual_tensile_strength_pa"):
+            if k in c:
+                c[k] *= f["tensile"]
+        for k in ("cohesion_pa", "residual_cohesion_pa"):
+            if k in c:
+                c[k] *= f["cohesion"]
+        for k in ("friction_angle_deg", "residual_friction_angle_deg"):
+            if k in c:
+                c[k] = math.degrees(math.atan(min(math.tan(math.radians(c[k])) * f["friction"], 1e3)))
+
+    for m in d.get("minerals", []):
+        for k in ("bulk_modulus_pa", "shear_modulus_pa", "youngs_modulus_pa"):
+            if k in m:
+                m[k] *= f["stiffness"]
+        contact(m["contact"])
+    for p in d.get("contact_pairs", []):
+        contact(p)
+    return d
+
+
+def _specs(rock_path, base, targets, seeds, resolution):
+    """RunSpecs of the tests the targets need (one per test and seed)."""
+    from .sweep import RunSpec
+    geo = GEOMETRY.get(base, {})
+    tests = {}
+    for t in targets:
+        scen, opts, key, _ = TARGETS[t]
+        opts = dict(opts)
+        if scen == "cstbd":
+            opts.update(geo.get("cstbd", {"diameter_m": 0.05, "alpha": 0.3}))
+            if opts.pop("mode2", False):
+                opts.update(theta_deg=geo.get("mode2_deg", 27.2), method=geo.get("mode2_method", "atkinson"))
+        elif scen == "ucs":
+            opts.update(geo.get("ucs", {}))
+        tests[(scen, tuple(sorted(opts.items())))] = (scen, opts)
+    return [RunSpec(scen, rock=str(rock_path), seed=s, resolution=resolution, options=opts,
+                    name=f"{pathlib.Path(rock_path).stem}_{scen}_{_digest(opts)}_s{s}")
+            for (scen, opts) in tests.values() for s in seeds]
+
+
+def _digest(opts) -> str:
+    return hashlib.sha1(json.dumps(opts, sort_keys=True).encode()).hexdigest()[:8]
+
+
+def _observe(rows, specs, targets, base):
+    """Mean over seeds of each target's summary value."""
+    geo = GEOMETRY.get(base, {})
+    vals = {t: [] for t in targets}
+    for r, s in zip(rows, specs):
+        if r.get("status") == "failed":
+            raise RuntimeError(f"calibration run {s.key()} failed: {r.get('error')}")
+        for t in targets:
+            scen, opts, key, _ = TARGETS[t]
+            if s.scenario != scen:
+                continue
+            mode2 = opts.get("mode2", False)
+            if scen == "cstbd" and (s.options.get("theta_deg", 0.0) != 0.0) != mode2:
+                continue
+            if scen == "cstbd" and mode2 and geo.get("mode2_method", "atkinson") != s.options.get("method"):
+                continue
+            vals[t].append(r[key])
+    return {t: float(np.mean(v)) for t, v in vals.items()}
+
+
+def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(0,), out="results/calibrate",
+              max_evals: int = 12, scheduler=None, n_workers=None, xtol=0.01, verify_seeds=3,
+              save_preset: bool = True, progress=print) -> dict:
+    """Fit the knob factors so the simulated macro-properties match ``targets`` (SI)."""
+    from dask.distributed import Client, LocalCluster
+    from scipy.optimize import least_squares
+
+    from .sweep import run_sweep
+    base_dict, base_path = rocks.load_dict(rock)
+    base = base_path.stem
+    knobs = list(knobs or default_knobs(targets))
+    for k in knobs:
+        if k not in KNOBS:
+            raise ParameterError(f"knob {k!r} unknown; valid: {', '.join(KNOBS)}")
+    out = pathlib.Path(out)
+    trials = out / "trials"
+    trials.mkdir(parents=True, exist_ok=True)
+    names = list(targets)
+    y = np.log([targets[t] for t in names])
+    log = []
+    cache = {}
+    t0 = time.time()
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        import os
+        cluster = LocalCluster(n_workers=n_workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+
+    def preset_for(x):
+        f = {k: float(math.exp(v)) for k, v in zip(knobs, x)}
+        tag = "_".join(f"{k[:3]}{f[k]:.6g}" for k in knobs)
+        p = trials / f"{base}__{tag}.toml"
+        if not p.exists():
+            d = scaled_preset(base_dict, f)
+            d["name"] = f"{base}-trial"
+            io.atomic_write_text(p, rocks.dumps(d))
+        return p, f
+
+    def evaluate_many(xs):
+        """Observed log values for several parameter vectors, all runs submitted together."""
+        todo, spec_sets = [], []
+        for x in xs:
+            key = tuple(np.round(x, 12))
+            if key in cache:
+                spec_sets.append(None)
+                continue
+            p, f = preset_for(x)
+            sp = _specs(p, base, names, seeds, resolution)
+            spec_sets.append((key, sp, f))
+            todo.extend(sp)
+        if todo:
+            rows = run_sweep(todo, client=client, out_root=out / "runs", retries=1)
+            by = {r["run"]: r for r in rows}
+            for item in spec_sets:
+                if item is None:
+                    continue
+                key, sp, f = item
+                obs = _observe([by[s.key()] for s in sp], sp, names, base)
+                cache[key] = np.log([obs[t] for t in names])
+                log.append({"factors": f, "observed": obs, "wall_s": time.time() - t0})
+                progress(f"  eval {len(log):2d}: " + ", ".join(f"{k}={v:.4g}" for k, v in f.items()) + " -> " +
+                         ", ".join(f"{t}={_fmt(t, obs[t])}" for t in names) + f"  [{time.time() - t0:.0f} s]")
+        return [cache[tuple(np.round(x, 12))] for x in xs]
+
+    h = 0.05  # forward-difference step in log factor (5 %)
+
+    def fun(x):
+        return evaluate_many([x])[0] - y
+
+    def jac(x):
+        xs = [x] + [x + h * np.eye(len(x))[i] for i in range(len(x))]
+        f = evaluate_many(xs)
+        return np.column_stack([(f[i + 1] - f[0]) / h for i in range(len(x))])
+
+    try:
+        res = least_squares(fun, np.zeros(len(knobs)), jac=jac, method="trf", xtol=xtol, ftol=1e-3,
+                            max_nfev=max_evals, bounds=(np.full(len(knobs), -2.5), np.full(len(knobs), 2.5)))
+        best = {k: float(math.exp(v)) for k, v in zip(knobs, res.x)}
+        final_p, _ = preset_for(res.x)
+        # verification over several seeds at the same resolution
+        vs = list(range(verify_seeds))
+        sp = _specs(final_p, base, names, vs, resolution)
+        rows = run_sweep(sp, client=client, out_root=out / "runs", retries=1)
+        per_seed = {t: [] for t in names}
+        for seed in vs:
+            pick = [(r, q) for r, q in zip(rows, sp) if q.seed == seed]
+            obs = _observe([r for r, _ in pick], [q for _, q in pick], names, base)
+            for t in names:
+                per_seed[t].append(obs[t])
+        spread = {t: {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else 0.0,
+                      "n": len(v), "per_seed": v, "error_vs_target": float(np.mean(v) / targets[t] - 1)}
+                  for t, v in per_seed.items()}
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    wall = time.time() - t0
+    result = {"rock": base, "targets": targets, "knobs": knobs, "factors": best, "resolution": resolution,
+              "calibration_seeds": list(seeds), "verify_seeds": vs, "evaluations": len(log),
+              "optimizer": {"method": "scipy.optimize.least_squares trf", "status": int(res.status),
+                            "message": res.message, "cost": float(res.cost), "nfev": int(res.nfev)},
+              "fit_residuals": {t: float(math.exp(r) - 1) for t, r in zip(names, res.fun)},
+              "verification": spread, "wall_time_s": wall, "log": log}
+    d = scaled_preset(base_dict, best)
+    d["name"] = f"{base}-calibrated"
+    d["provenance"] = (f"{base} preset calibrated by taichi-rock calibrate at resolution {resolution!r} "
+                       f"(factors {json.dumps(best)}); original: {base_dict.get('provenance', '')}")
+    d["calibration"] = {"targets": {k: float(v) for k, v in targets.items()}, "resolution": str(resolution),
+                        "factors": best, "seeds": list(seeds),
+                        "verification_mean": {t: v["mean"] for t, v in spread.items()},
+                        "verification_std": {t: v["std"] for t, v in spread.items()}}
+    text = rocks.dumps(d)
+    io.atomic_write_text(out / f"{base}-calibrated.toml", text)
+    if save_preset:
+        io.atomic_write_text(rocks.DATA_DIR / f"{base}-calibrated.toml", text)
+    io.write_json(out / "calibration.json", result)
+    io.atomic_write_text(out / "report.md", report(result))
+    return result
+
+
+def default_knobs(targets):
+    """One knob per target family present: E -> stiffness, nu -> shear_ratio, sigma_t/K_Ic ->
+    tensile, sigma_c/K_IIc -> cohesion."""
+    k = []
+    if "E" in targets:
+        k.append("stiffness")
+    if "nu" in targets:
+        k.append("shear_ratio")
+    if "sigma_t" in targets or "K_Ic" in targets:
+        k.append("tensile")
+    if "sigma_c" in targets or "K_IIc" in targets:
+        k.append("cohesion")
+    return k
+
+
+def _fmt(t, v):
+    unit = TARGETS[t][3]
+    if unit == "Pa":
+        return f"{v / 1e9:.4g} GPa" if t == "E" else f"{v / 1e6:.4g} MPa"
+    if unit.startswith("Pa m"):
+        return f"{v / 1e6:.4g} MPa m^0.5"
+    return f"{v:.4g}"
+
+
+def report(r: dict) -> str:
+    lines = [f"# Calibration of {r['rock']} (resolution {r['resolution']})", "",
+             f"Optimiser: {r['optimizer']['method']}, {r['evaluations']} parameter sets evaluated, "
+             f"status {r['optimizer']['status']} ({r['optimizer']['message']}); wall time {r['wall_time_s']:.0f} s.",
+             "", "Calibrated factors on the preset: " + ", ".join(f"{k} x {v:.4g}" for k, v in r["factors"].items()),
+             "", f"| property | target | simulated (mean +- sd over {len(r['verify_seeds'])} seeds) | error |",
+             "|---|---|---|---|"]
+    for t, v in r["verification"].items():
+        lines.append(f"| {t} | {_fmt(t, r['targets'][t])} | {_fmt(t, v['mean'])} +- {_fmt(t, v['std'])} | "
+                     f"{100 * v['error_vs_target']:+.1f} % |")
+    lines += ["", "Evaluations:", ""]
+    for i, e in enumerate(r["log"], 1):
+        lines.append(f"{i}. " + ", ".join(f"{k} {v:.4g}" for k, v in e["factors"].items()) + " -> " +
+                     ", ".join(f"{t} {_fmt(t, v)}" for t, v in e["observed"].items()))
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,75 @@
+"""Calibration: target parsing, preset scaling (exact elastic scaling), TOML round trip,
+and (slow) an end-to-end fit of E and nu."""
+import math
+
+import numpy as np
+import pytest
+
+from taichi_rock import calibrate as cal
+from taichi_rock import rocks
+from taichi_rock.params import ParameterError
+
+
+def test_parse_targets_units_and_errors():
+    t = cal.parse_targets("sigma_c=118MPa,E=24.8GPa,nu=0.392,K_Ic=0.59MPa*m^0.5", "coconino")
+    assert t == {"sigma_c": 118e6, "E": 24.8e9, "nu": 0.392, "K_Ic": 0.59e6}
+    assert cal.parse_targets("lab", "kirchberg")["sigma_c"] == 193.35e6
+    assert cal.parse_targets("E,nu", "coconino") == {"E": 24.8e9, "nu": 0.392}
+    for bad, msg in (("E=-3GPa", "positive"), ("E=3furlongs", "unit"), ("Q=3", "unknown"), ("lab", "no shipped"),
+                     ("E=abc", "number")):
+        with pytest.raises(ParameterError, match=msg):
+            cal.parse_targets(bad, "ldb")
+
+
+def test_scaled_preset_applies_every_factor_to_every_mineral_and_pair():
+    d, _ = rocks.load_dict("ldb")
+    f = {"stiffness": 2.0, "shear_ratio": 0.5, "tensile": 1.5, "cohesion": 0.8, "friction": 1.2}
+    s = cal.scaled_preset(d, f)
+    for m0, m1 in zip(d["minerals"], s["minerals"]):
+        for k in ("bulk_modulus_pa", "shear_modulus_pa", "youngs_modulus_pa"):
+            if k in m0:
+                assert m1[k] == pytest.approx(2.0 * m0[k])
+    for c0, c1 in [(a["contact"], b["contact"]) for a, b in zip(d["minerals"], s["minerals"])] + \
+            list(zip(d["contact_pairs"], s["contact_pairs"])):
+        assert c1["normal_stiffness_pa_per_m"] == pytest.approx(2.0 * c0["normal_stiffness_pa_per_m"])
+        assert c1["shear_stiffness_pa_per_m"] == pytest.approx(1.0 * c0["shear_stiffness_pa_per_m"])
+        assert c1["tensile_strength_pa"] == pytest.approx(1.5 * c0["tensile_strength_pa"])
+        assert c1["cohesion_pa"] == pytest.approx(0.8 * c0["cohesion_pa"])
+        assert math.tan(math.radians(c1["friction_angle_deg"])) == pytest.approx(
+            1.2 * math.tan(math.radians(c0["friction_angle_deg"])))
+    r = rocks.from_dict(__import__("tomllib").loads(rocks.dumps(s)))  # valid preset after a TOML round trip
+    assert len(r.minerals) == 4 and d["minerals"][0]["contact"] != s["minerals"][0]["contact"]
+
+
+def test_stiffness_factor_scales_elastic_response_exactly():
+    """Linear elasticity: all grain moduli and contact stiffnesses x f => every stress x f at
+    the same strain. Checked on a coarse specimen under a fixed small platen strain."""
+    from taichi_rock import geometry
+    from taichi_rock.loading import Loading, flat_platens
+    from taichi_rock.model import Model
+    from taichi_rock.solver import Solver
+    d, _ = rocks.load_dict("coconino")
+    loads = []
+    for f in (1.0, 3.0):
+        rock = rocks.from_dict(cal.scaled_preset(d, {"stiffness": f}))
+        asm = geometry.build(geometry.rectangle(0.02, 0.04), rock, seed=3, d1=0.005)
+        model = Model(asm, Loading(platens=flat_platens(asm, 0.0), fixed={int(asm.nodes_tagged("bottom")[0]): 1}))
+        s = Solver(model)
+        for k in (0, 1):
+            s.set_platen_velocity(k, 1e-9 * 0.04)
+        s.advance(2000)
+        for k in (0, 1):
+            s.set_platen_velocity(k, 0.0)
+        s.relax(1e-9, 40000, watch_failures=False)
+        loads.append(0.5 * (s.platen_load(0) + s.platen_load(1)))
+    assert loads[1] / loads[0] == pytest.approx(3.0, rel=1e-5)
+
+
+@pytest.mark.slow
+def test_calibration_fits_e_and_nu(tmp_path):
+    targets = {"E": 20e9, "nu": 0.30}
+    r = cal.calibrate("coconino", targets, resolution="coarse", out=tmp_path, max_evals=6, verify_seeds=2,
+                      save_preset=False, progress=print)
+    for t in targets:
+        assert abs(r["fit_residuals"][t]) < 0.03, r["fit_residuals"]
+    assert (tmp_path / "coconino-calibrated.toml").exists() and np.isfinite(r["wall_time_s"])
