@@ -3,10 +3,11 @@ drives the solver and writes summary.json + curves.csv; none defines kernels."""
 from .compression import TriaxialCompression, UniaxialCompression
 from .creep import CreepCSTBD, CreepUCS
 from .disc import CSTBD, Brazilian
+from .edge_crack import EdgeCrack
 from .lifetime import ShearLifetime, TensionLifetime
 
 SCENARIOS = {cls.name: cls for cls in (UniaxialCompression, TriaxialCompression, Brazilian, CSTBD, TensionLifetime,
-                                       ShearLifetime, CreepUCS, CreepCSTBD)}
+                                       ShearLifetime, CreepUCS, CreepCSTBD, EdgeCrack)}
 
 
 def get(name: str):

@@ -172,9 +172,12 @@ def _observe(rows, specs, targets, base):
 
 
 def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(0,), out="results/calibrate",
-              max_evals: int = 12, scheduler=None, n_workers=None, xtol=0.01, verify_seeds=3,
-              save_preset: bool = True, progress=print) -> dict:
-    """Fit the knob factors so the simulated macro-properties match ``targets`` (SI)."""
+              max_evals: int = 12, scheduler=None, n_workers=None, xtol=0.01, verify_seeds=3, target_tol=0.01,
+              save_preset: bool = True, progress=print, check: dict | None = None) -> dict:
+    """Fit the knob factors so the simulated macro-properties match ``targets`` (SI); the
+    ``check`` properties (name -> lab value) are measured in the final verification only."""
+    check_values = dict(check or {})
+    check = list(check_values)
     from dask.distributed import Client, LocalCluster
     from scipy.optimize import least_squares
 
@@ -198,7 +201,7 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
     else:
         import os
         cluster = LocalCluster(n_workers=n_workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=":0")
         client = Client(cluster)
 
     def preset_for(x):
@@ -237,10 +240,16 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
                          ", ".join(f"{t}={_fmt(t, obs[t])}" for t in names) + f"  [{time.time() - t0:.0f} s]")
         return [cache[tuple(np.round(x, 12))] for x in xs]
 
-    h = 0.05  # forward-difference step in log factor (5 %)
+    h = 0.15  # forward-difference step in log factor (16 %): well above the jitter that discrete contact failures put on a peak
+
+    class Converged(Exception):
+        pass
 
     def fun(x):
-        return evaluate_many([x])[0] - y
+        r = evaluate_many([x])[0] - y
+        if np.max(np.abs(r)) < math.log1p(target_tol):  # every target within target_tol: done
+            raise Converged(x, r)
+        return r
 
     def jac(x):
         xs = [x] + [x + h * np.eye(len(x))[i] for i in range(len(x))]
@@ -248,22 +257,34 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
         return np.column_stack([(f[i + 1] - f[0]) / h for i in range(len(x))])
 
     try:
-        res = least_squares(fun, np.zeros(len(knobs)), jac=jac, method="trf", xtol=xtol, ftol=1e-3,
-                            max_nfev=max_evals, bounds=(np.full(len(knobs), -2.5), np.full(len(knobs), 2.5)))
-        best = {k: float(math.exp(v)) for k, v in zip(knobs, res.x)}
-        final_p, _ = preset_for(res.x)
+        try:
+            res = least_squares(fun, np.zeros(len(knobs)), jac=jac, method="trf", xtol=xtol, ftol=1e-3,
+                                max_nfev=max_evals, bounds=(np.full(len(knobs), -2.5), np.full(len(knobs), 2.5)))
+            opt = {"status": int(res.status), "message": res.message, "cost": float(res.cost),
+                   "nfev": int(res.nfev)}
+            x_best, r_best = res.x, res.fun
+        except Converged as c:
+            x_best, r_best = c.args
+            opt = {"status": 0, "message": f"every target within {100 * target_tol:g} % (stopped early)",
+                   "cost": float(0.5 * np.sum(r_best ** 2)), "nfev": len(log)}
+        best = {k: float(math.exp(v)) for k, v in zip(knobs, x_best)}
+        final_p, _ = preset_for(x_best)
         # verification over several seeds at the same resolution
         vs = list(range(verify_seeds))
-        sp = _specs(final_p, base, names, vs, resolution)
+        checks = [t for t in check if t not in names]
+        all_names = names + checks
+        sp = _specs(final_p, base, all_names, vs, resolution)
         rows = run_sweep(sp, client=client, out_root=out / "runs", retries=1)
-        per_seed = {t: [] for t in names}
+        per_seed = {t: [] for t in all_names}
         for seed in vs:
             pick = [(r, q) for r, q in zip(rows, sp) if q.seed == seed]
-            obs = _observe([r for r, _ in pick], [q for _, q in pick], names, base)
-            for t in names:
+            obs = _observe([r for r, _ in pick], [q for _, q in pick], all_names, base)
+            for t in all_names:
                 per_seed[t].append(obs[t])
         spread = {t: {"mean": float(np.mean(v)), "std": float(np.std(v, ddof=1)) if len(v) > 1 else 0.0,
-                      "n": len(v), "per_seed": v, "error_vs_target": float(np.mean(v) / targets[t] - 1)}
+                      "n": len(v), "per_seed": v, "fitted": t in names,
+                      "target": check_values.get(t, targets.get(t)),
+                      "error_vs_target": float(np.mean(v) / check_values.get(t, targets.get(t)) - 1)}
                   for t, v in per_seed.items()}
     finally:
         client.close()
@@ -272,9 +293,8 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
     wall = time.time() - t0
     result = {"rock": base, "targets": targets, "knobs": knobs, "factors": best, "resolution": resolution,
               "calibration_seeds": list(seeds), "verify_seeds": vs, "evaluations": len(log),
-              "optimizer": {"method": "scipy.optimize.least_squares trf", "status": int(res.status),
-                            "message": res.message, "cost": float(res.cost), "nfev": int(res.nfev)},
-              "fit_residuals": {t: float(math.exp(r) - 1) for t, r in zip(names, res.fun)},
+              "optimizer": {"method": "scipy.optimize.least_squares trf", **opt},
+              "fit_residuals": {t: float(math.exp(r) - 1) for t, r in zip(names, r_best)},
               "verification": spread, "wall_time_s": wall, "log": log}
     d = scaled_preset(base_dict, best)
     d["name"] = f"{base}-calibrated"
@@ -325,8 +345,8 @@ def report(r: dict) -> str:
              "", f"| property | target | simulated (mean +- sd over {len(r['verify_seeds'])} seeds) | error |",
              "|---|---|---|---|"]
     for t, v in r["verification"].items():
-        lines.append(f"| {t} | {_fmt(t, r['targets'][t])} | {_fmt(t, v['mean'])} +- {_fmt(t, v['std'])} | "
-                     f"{100 * v['error_vs_target']:+.1f} % |")
+        lines.append(f"| {t}{'' if v['fitted'] else ' (checked, not fitted)'} | {_fmt(t, v['target'])} | "
+                     f"{_fmt(t, v['mean'])} +- {_fmt(t, v['std'])} | {100 * v['error_vs_target']:+.1f} % |")
     lines += ["", "Evaluations:", ""]
     for i, e in enumerate(r["log"], 1):
         lines.append(f"{i}. " + ", ".join(f"{k} {v:.4g}" for k, v in e["factors"].items()) + " -> " +

@@ -115,6 +115,7 @@ def cmd_list(args):
 def cmd_calibrate(args):
     from taichi_rock import calibrate as cal
     targets = cal.parse_targets(args.targets, args.rock)
+    check = cal.parse_targets(args.check, args.rock) if args.check else None
     knobs = [k.strip() for k in args.knobs.split(",")] if args.knobs else None
     res = args.resolution
     try:
@@ -124,7 +125,7 @@ def cmd_calibrate(args):
     r = cal.calibrate(args.rock, targets, knobs=knobs, resolution=res, seeds=tuple(range(args.seeds)),
                       out=args.out, max_evals=args.max_evals, scheduler=args.scheduler, n_workers=args.workers,
                       verify_seeds=args.verify_seeds, save_preset=not args.no_save,
-                      progress=lambda m: print(m, file=sys.stderr, flush=True))
+                      progress=lambda m: print(m, file=sys.stderr, flush=True), check=check)
     print(json.dumps({"rock": r["rock"], "factors": r["factors"], "wall_time_s": r["wall_time_s"],
                       "errors_vs_target": {t: v["error_vs_target"] for t, v in r["verification"].items()}}))
     print(f"calibrated preset: {r['rock']}-calibrated (report {args.out}/report.md)")
@@ -173,6 +174,7 @@ def main(argv=None):
     c.add_argument("--rock", required=True)
     c.add_argument("--targets", default="lab", help="'lab', names (E,nu,...) or name=value pairs with units, "
                    "e.g. sigma_c=118MPa,E=24.8GPa,nu=0.392,sigma_t=6.42MPa")
+    c.add_argument("--check", default=None, help="properties measured in the final check only (same syntax)")
     c.add_argument("--knobs", default=None, help="comma list of stiffness, shear_ratio, tensile, cohesion, friction")
     c.add_argument("--resolution", default="coarse")
     c.add_argument("--seeds", type=int, default=1, help="seeds averaged in each evaluation")

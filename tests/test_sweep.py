@@ -26,3 +26,34 @@ def test_sweep_against_a_scheduler_address():
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         rows = run_sweep([RunSpec("ucs", seed=5, options=FAST)], scheduler=cluster.scheduler_address)
     assert rows[0]["status"] == "ok" and rows[0]["seed"] == 5
+
+
+def test_killed_worker_is_survived(tmp_path):
+    """8 runs; one worker process is SIGKILLed after the first run finished: Dask re-runs its
+    task elsewhere (the nanny restarts the worker) and every run is in the table."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from dask.distributed import Client, LocalCluster
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        killed = {}
+
+        def killer():
+            with Client(cluster.scheduler_address) as c:
+                t0 = time.time()
+                while not list(tmp_path.glob("*/summary.json")) and time.time() - t0 < 120:
+                    time.sleep(0.05)
+                pids = sorted(c.run(os.getpid).values())
+                killed["pid"] = pids[0]
+                os.kill(pids[0], signal.SIGKILL)
+
+        th = threading.Thread(target=killer)
+        th.start()
+        rows = run_sweep([RunSpec("ucs", seed=s, options=FAST) for s in range(8)], scheduler=cluster.scheduler_address,
+                         retries=2, out_root=tmp_path, table=tmp_path / "table.csv")
+        th.join()
+    assert "pid" in killed
+    assert [r["status"] for r in rows] == ["ok"] * 8, [r.get("error") for r in rows]
+    assert sorted(r["seed"] for r in rows) == list(range(8))
