@@ -4,10 +4,11 @@ from .compression import TriaxialCompression, UniaxialCompression
 from .creep import CreepCSTBD, CreepUCS
 from .disc import CSTBD, Brazilian
 from .edge_crack import EdgeCrack
+from .fracture_pattern import FracturePattern
 from .lifetime import ShearLifetime, TensionLifetime
 
 SCENARIOS = {cls.name: cls for cls in (UniaxialCompression, TriaxialCompression, Brazilian, CSTBD, TensionLifetime,
-                                       ShearLifetime, CreepUCS, CreepCSTBD, EdgeCrack)}
+                                       ShearLifetime, CreepUCS, CreepCSTBD, FracturePattern, EdgeCrack)}
 
 
 def get(name: str):
