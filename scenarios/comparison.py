@@ -1,7 +1,7 @@
 """This program vs the thesis's UDEC model vs the lab, with the thesis's own parameters
 (issue #3, item 2). Regenerate with
 
-    python -m scenarios.comparison --seeds 3 --resolution coarse --doc docs/comparison.md
+    python -m scenarios.comparison --seeds 3 --resolution coarse   # -> docs/comparison_coarse.md
 
 Every macro-property is measured on ``--seeds`` specimens (Voronoi seeds 0..n-1) through
 the Dask sweep layer (both cores), and reported as mean +- sample standard deviation. Lab
@@ -152,7 +152,7 @@ def main(argv=None):
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--resolution", default="coarse")
     p.add_argument("--runs", default="results/comparison", help="folder of the individual runs (resumable)")
-    p.add_argument("--doc", default="docs/comparison.md")
+    p.add_argument("--doc", default=None, help="output page (default docs/comparison_RESOLUTION.md)")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
     a = p.parse_args(argv)
@@ -183,7 +183,7 @@ def main(argv=None):
     if failed:
         text += "\nRuns that failed (reported, not dropped):\n\n" + "\n".join(
             f"- {r['run']}: {r['error']}" for r in failed) + "\n"
-    io.atomic_write_text(a.doc, text)
+    io.atomic_write_text(a.doc or f"docs/comparison_{res}.md", text)
     print(text)
     return 0
 

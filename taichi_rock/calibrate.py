@@ -173,9 +173,11 @@ def _observe(rows, specs, targets, base):
 
 def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(0,), out="results/calibrate",
               max_evals: int = 12, scheduler=None, n_workers=None, xtol=0.01, verify_seeds=3, target_tol=0.01,
-              save_preset: bool = True, progress=print, check: dict | None = None) -> dict:
+              save_preset: bool = True, progress=print, check: dict | None = None,
+              start: dict | None = None) -> dict:
     """Fit the knob factors so the simulated macro-properties match ``targets`` (SI); the
-    ``check`` properties (name -> lab value) are measured in the final verification only."""
+    ``check`` properties (name -> lab value) are measured in the final verification only;
+    ``start``: initial knob factors (e.g. a coarser calibration's result)."""
     check_values = dict(check or {})
     check = list(check_values)
     from dask.distributed import Client, LocalCluster
@@ -258,7 +260,8 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
 
     try:
         try:
-            res = least_squares(fun, np.zeros(len(knobs)), jac=jac, method="trf", xtol=xtol, ftol=1e-3,
+            x0 = np.log([float((start or {}).get(k, 1.0)) for k in knobs])
+            res = least_squares(fun, x0, jac=jac, method="trf", xtol=xtol, ftol=1e-3,
                                 max_nfev=max_evals, bounds=(np.full(len(knobs), -2.5), np.full(len(knobs), 2.5)))
             opt = {"status": int(res.status), "message": res.message, "cost": float(res.cost),
                    "nfev": int(res.nfev)}
