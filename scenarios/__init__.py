@@ -6,9 +6,10 @@ from .disc import CSTBD, Brazilian
 from .edge_crack import EdgeCrack
 from .fracture_pattern import FracturePattern
 from .lifetime import ShearLifetime, TensionLifetime
+from .tunnel import Tunnel
 
 SCENARIOS = {cls.name: cls for cls in (UniaxialCompression, TriaxialCompression, Brazilian, CSTBD, TensionLifetime,
-                                       ShearLifetime, CreepUCS, CreepCSTBD, FracturePattern, EdgeCrack)}
+                                       ShearLifetime, CreepUCS, CreepCSTBD, FracturePattern, EdgeCrack, Tunnel)}
 
 
 def get(name: str):

@@ -83,6 +83,7 @@ class Scenario:
         self.seed = int(seed)
         self.resolution = resolution
         self.opts = self.resolve_options(options or {})
+        self.grain_sizes()  # validate the resolution now, before anything is written to an output folder
         self.settings = settings or SolverSettings()
         self.arch, self.precision = arch, precision
 

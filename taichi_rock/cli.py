@@ -10,10 +10,11 @@ import sys
 
 
 def _parse_sets(items):
+    from taichi_rock.params import ParameterError
     out = {}
     for it in items or []:
         if "=" not in it:
-            raise SystemExit(f"error: --set expects name=value, got {it!r}")
+            raise ParameterError(f"--set expects NAME=VALUE, got {it!r}")
         k, v = it.split("=", 1)
         out[k.strip()] = v.strip()
     return out

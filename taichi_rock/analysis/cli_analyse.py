@@ -38,6 +38,8 @@ import pathlib
 
 import numpy as np
 
+from taichi_rock.params import ParameterError
+
 from . import damage, energy, thresholds
 
 __all__ = ["add_parser", "cmd_analyse", "load_results_folder", "load_lab_csv", "analyse", "write_outputs"]
@@ -71,18 +73,28 @@ def load_results_folder(folder, platen_correction=True):
     return data, curves, summary
 
 
+LAB_REQUIRED = ("axial_strain", "lateral_strain", "axial_stress_pa (or axial_stress_mpa)")
+
+
 def load_lab_csv(path):
     """A lab stress-strain curve (columns in the module docstring) as the dict ``analyse`` takes."""
     path = pathlib.Path(path)
     with open(path, newline="") as fh:
         rows = [r for r in csv.reader(line for line in fh if line.strip() and not line.lstrip().startswith("#"))]
     if len(rows) < 4:
-        raise ValueError(f"{path}: need a header and at least three data rows")
+        raise ParameterError(f"{path}: {max(len(rows) - 1, 0)} data row(s); need a header and at least three "
+                             "data rows")
     head = [h.strip() for h in rows[0]]
-    try:
-        cols = {h: np.array([float(r[i]) for r in rows[1:]]) for i, h in enumerate(head)}
-    except (ValueError, IndexError) as e:
-        raise ValueError(f"{path}: every data cell must be a number ({e})") from None
+    for n, r in enumerate(rows[1:], 1):  # row n = n-th data row after the header (comments not counted)
+        if len(r) < len(head):
+            raise ParameterError(f"{path}: data row {n} has {len(r)} cells; the header has {len(head)} ({head})")
+        for h, c in zip(head, r):
+            try:
+                float(c)
+            except ValueError:
+                raise ParameterError(f"{path}: data row {n}, column {h!r}: {c.strip()!r} is not a number "
+                                     "(every data cell must be a number)") from None
+    cols = {h: np.array([float(r[i]) for r in rows[1:]]) for i, h in enumerate(head)}
 
     def pick(si, mpa, required=True, default=None):
         if si in cols:
@@ -90,12 +102,14 @@ def load_lab_csv(path):
         if mpa in cols:
             return cols[mpa] * 1e6
         if required:
-            raise ValueError(f"{path}: missing column {si!r} (or {mpa!r}); columns are {head}")
+            raise ParameterError(f"{path}: missing column {si!r} (or {mpa!r}); columns are {head}; required: "
+                                 f"{', '.join(LAB_REQUIRED)}")
         return default
 
     for k in ("axial_strain", "lateral_strain"):
         if k not in cols:
-            raise ValueError(f"{path}: missing column {k!r}; columns are {head}")
+            raise ParameterError(f"{path}: missing column {k!r}; columns are {head}; required: "
+                                 f"{', '.join(LAB_REQUIRED)}")
     s1 = pick("axial_stress_pa", "axial_stress_mpa")
     s3 = pick("confining_pa", "confining_mpa", required=False, default=0.0)
     s3 = float(np.median(s3)) if np.ndim(s3) else float(s3)

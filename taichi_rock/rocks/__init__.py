@@ -18,6 +18,8 @@ from ..params import ContactParams, Mineral, ParameterError, Rock
 
 DATA_DIR = pathlib.Path(__file__).with_name("data")
 _CONTACT_KEYS = {f for f in ContactParams.__dataclass_fields__}
+_MINERAL_KEYS = {"name", "density_kg_m3", "bulk_modulus_pa", "shear_modulus_pa", "youngs_modulus_pa", "poisson_ratio",
+                 "volume_fraction", "contact", "provenance", "description"}
 
 
 def available() -> list[str]:
@@ -39,6 +41,9 @@ def _contact(d: dict, where: str) -> ContactParams:
 def _mineral(d: dict) -> Mineral:
     name = d.get("name", "")
     where = f"mineral {name!r}"
+    unknown = set(d) - _MINERAL_KEYS
+    if unknown:
+        raise ParameterError(f"{where}: unknown key(s) {sorted(unknown)}; known: {sorted(_MINERAL_KEYS)}")
     if "contact" not in d:
         raise ParameterError(f"{where}: missing [minerals.contact] table")
     contact = _contact(d["contact"], where)
@@ -55,6 +60,11 @@ def _mineral(d: dict) -> Mineral:
 
 def from_dict(d: dict, default_name: str = "rock") -> Rock:
     minerals = tuple(_mineral(m) for m in d.get("minerals", []))
+    names = [m.name for m in minerals]
+    for p in d.get("contact_pairs", []):
+        if not (isinstance(p.get("minerals"), list) and len(p["minerals"]) == 2 and set(p["minerals"]) <= set(names)):
+            raise ParameterError(f"contact pair minerals = {p.get('minerals')!r}: must be two of the rock's mineral "
+                                 f"names {names}")
     pairs = tuple((p["minerals"][0], p["minerals"][1], _contact(p, f"contact pair {p.get('minerals')}"))
                   for p in d.get("contact_pairs", []))
     known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "minerals", "contact_pairs",

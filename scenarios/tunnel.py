@@ -1,0 +1,403 @@
+"""Tunnel: time-dependent damage around a circular opening in Kirchberg II granite held
+under constant boundary stresses (thesis Section 5.3, Figs. 5.5, 5.6).
+
+Specimen (Sec. 5.3.1): a square plate ``width_m`` W0 = 50 mm with a central circular opening
+``hole_diameter_m`` D0 = 12.5 mm, rock preset ``kirchberg``. The grains are graded: edge
+``wall_grain_ratio`` x d1 at the opening wall, growing by ``grading`` m per m of distance from
+the wall up to the resolution's d1 (``coarse``: d1 = 4 mm, 0.5 mm at the wall). Loading:
+pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
+the option; the model is tension positive), held constant; the bottom-centre node is held in
+x and y and the top-centre node in x (no rigid-body modes, no load carried: the pressures
+balance).
+
+Stages:
+
+1. **Elastic check** (before any damage) on an *elastic copy* of the model: the same
+   tessellation and minerals, every contact with ``Rock.with_contact`` strengths of 1e12 Pa
+   (unbreakable; stiffnesses unchanged), loaded to s0 and relaxed. The tangential stress in the
+   first ring of zones at the wall (centroids within ``kirsch_band_m``, default 2 wall grain
+   edges, of the wall, +-12 deg around the sidewalls at 0/180 deg and around crown and invert
+   at 90/270 deg) is compared with the Kirsch field of an infinite plate (tests/test_kirsch.py's
+   method): the model's wall stress is Kirsch's wall value plus the mean of (model - Kirsch) at
+   the same centroids (an additive gradient correction: the crown value for k0 = 0.25,
+   -0.25 s0, is small, so a ratio of band means is ill-conditioned there). Ratios
+   simulated / Kirsch: ``kirsch_sidewall_ratio`` (Kirsch (3 - k0) s0 compression),
+   ``kirsch_crown_ratio`` ((3 k0 - 1) s0 compression; None for |3 k0 - 1| < 0.02).
+   NOTE: W0 / D0 = 4 is not an infinite plate; the square plate concentrates more stress than
+   Kirsch (measured: see tests/test_tunnel.py and the report). The ratios include that.
+2. **Ramp** of the real (breakable) model: the boundary pressures rise to s0, k0 s0 in
+   ``load_increments`` equal steps, mechanical equilibrium (or ``relax_steps``) after each.
+   Contacts may already fail here (e.g. the crown tension for k0 = 0 exceeds J_T).
+3. **Creep** (``taichi_rock.creep``, Hillig-Charles set ``law``, default HC-1, Table 4.6)
+   alternating with relaxation under the held pressures until collapse or ``t_max_s``.
+
+Collapse criterion (as ``scenarios.creep`` with the strain replaced by the wall
+displacement): the wall displacement ``u_w`` is the RMS over the opening-wall nodes of their
+displacement relative to the wall's mean (rigid) displacement since the start of loading.
+After a creep step, if the relaxation does not settle within ``relax_steps`` (unbalanced
+force ratio above ``creep_equilibrium_ratio``) it is continued up to ``collapse_steps``; the
+tunnel has collapsed if it still has not settled and u_w grew in that creep step by more than
+``collapse_ratio`` x u_w at the start of creep (relaxation not converging + a jump of the
+wall displacement), or, at any time, if u_w exceeds ``collapse_wall_fraction`` x the radius
+(a displacement run-away of the wall). The same test right after the ramp gives lifetime 0
+(``failed_on_loading``). Reaching ``t_max_s`` or ``max_creep_steps`` first gives a censored
+lifetime (a lower bound).
+
+Summary: k0, s0, lifetime (censored), Kirsch ratios and wall stresses, failed contacts, the
+crack-orientation statistics (``taichi_rock.analysis.failure_modes.orientation_histogram``
+about the vertical axis: failed length within 30 deg of vertical, tension / shear split) and
+the angular position of the failed contacts around the opening (0 deg: sidewall, 90 deg:
+crown/invert, folded into [0, 90]), the law and its parameters, creep stages of u_w(t).
+Curves: time, u_w, horizontal and vertical diameter change, failed counts, damage index.
+VTU snapshots (loaded, each creep step with new failures thinned to 12, final) for
+``taichi-rock render DIR``. Checkpoint / resume as ``scenarios.creep`` (RunInterrupted).
+"""
+import math
+import pathlib
+import signal
+import time
+
+import numpy as np
+
+from taichi_rock import checkpoint, geometry, io
+from taichi_rock.analysis.creep_stages import creep_stages, damage_index
+from taichi_rock.analysis.failure_modes import orientation_histogram
+from taichi_rock.creep import Creep, law_from_preset, run_to_failure
+from taichi_rock.loading import Loading
+from taichi_rock.model import Model
+from taichi_rock.params import ParameterError
+from taichi_rock.solver import Solver
+
+from .base import Option, Progress, Scenario
+from .creep import RunInterrupted, _main_thread
+
+UNBREAKABLE_PA = 1e12
+
+
+# ------------------------------------------------------------------ Kirsch (shared with the tests)
+def kirsch_tangential(xy, centre, radius, s0, k0):
+    """Kirsch tangential stress (Pa, tension positive) at points ``xy`` of an infinite plate
+    with a hole of ``radius`` at ``centre`` under vertical compression s0, horizontal k0 s0.
+    Returns (sigma_tt, r, theta)."""
+    rel = np.asarray(xy, float) - np.asarray(centre, float)
+    r = np.hypot(rel[:, 0], rel[:, 1])
+    th = np.arctan2(rel[:, 1], rel[:, 0])
+    P, Q = 0.5 * (-k0 * s0 - s0), 0.5 * (-k0 * s0 + s0)
+    q2 = (radius / r) ** 2
+    return P * (1 + q2) - Q * (1 + 3 * q2 * q2) * np.cos(2 * th), r, th
+
+
+def kirsch_wall(s0, k0, where):
+    """Kirsch wall tangential stress, tension positive: sidewall -(3 - k0) s0, crown -(3 k0 - 1) s0."""
+    return -(3.0 - k0) * s0 if where == "sidewall" else -(3.0 * k0 - 1.0) * s0
+
+
+def wall_stress(asm, sig, centre, radius, s0, k0, where, band, half_angle=12.0):
+    """Model tangential wall stress at the sidewalls (0/180 deg) or crown + invert (90/270 deg).
+
+    Zones with centroids within ``band`` of the wall and +-``half_angle`` of the position;
+    wall value = Kirsch wall value + mean(model - Kirsch) over them. Returns (Pa, n_zones)."""
+    zc = asm.node_ref[asm.zone_nodes].mean(axis=1)
+    exact, r, th = kirsch_tangential(zc, centre, radius, s0, k0)
+    et = np.column_stack([-np.sin(th), np.cos(th)])
+    s_tt = np.einsum("ni,nij,nj->n", et, sig, et)
+    theta = 0.0 if where == "sidewall" else 90.0
+    dth = (np.degrees(th) - theta + 90.0) % 180.0 - 90.0  # both sides of the opening
+    sel = (np.abs(dth) < half_angle) & (r < radius + band)
+    if not sel.any():
+        return float("nan"), 0
+    return float(kirsch_wall(s0, k0, where) + np.mean(s_tt[sel] - exact[sel])), int(sel.sum())
+
+
+class Tunnel(Scenario):
+    name = "tunnel"
+    description = "circular opening in a plate under constant s0, k0 s0: Kirsch check, damage, lifetime (Sec. 5.3)"
+    options = {
+        "width_m": Option(0.05, "plate width and height W0 (Sec. 5.3.1: 50 mm)", 0, None, lo_open=True, unit="m"),
+        "hole_diameter_m": Option(0.0125, "opening diameter D0 (Sec. 5.3.1: 12.5 mm), < width_m", 0, None,
+                                  lo_open=True, unit="m"),
+        "s0_pa": Option(60e6, "vertical boundary stress s0, compression (Sec. 5.3.1: 60 MPa)", 0, None,
+                        lo_open=True, unit="Pa"),
+        "k0": Option(0.0, "horizontal / vertical boundary stress (thesis: 0, 0.25, 0.75, 1)", 0, 1),
+        "law": Option("HC-1", "subcritical parameter set of the rock preset (Sec. 5.3.1: HC-1)"),
+        "law_overrides": Option("", "comma list param=value replacing parameters of the law set"),
+        "t_max_s": Option(1e10, "time limit; a run reaching it is censored", 0, None, lo_open=True, unit="s"),
+        "scheme": Option("error-controlled", "time-step scheme: error-controlled or thesis (Eq. 4.17)"),
+        "dt_min_s": Option(1e-5, "Eq. 4.17: minimum time step", 0, None, lo_open=True, unit="s"),
+        "dt_max_s": Option(1e3, "Eq. 4.17: maximum time step", 0, None, lo_open=True, unit="s"),
+        "wall_grain_ratio": Option(0.125, "grain edge at the opening wall / d1 of the resolution", 0, 1,
+                                   lo_open=True),
+        "grading": Option(0.15, "growth of the grain edge per distance from the wall (m/m)", 0, None),
+        "kirsch_band_m": Option(0.0, "elastic check: zone centroids within this of the wall (0: 2 wall grains)",
+                                0, None, unit="m"),
+        "load_increments": Option(10, "ramp: pressure increments, equilibrium after each", 1, None),
+        "creep_equilibrium_ratio": Option(1e-4, "relaxation: unbalanced force ratio", 0, 1, lo_open=True),
+        "relax_steps": Option(20000, "relaxation: step cap (ramp increment, after a creep step)", 1, None),
+        "elastic_relax_steps": Option(80000, "elastic check: step cap", 1, None),
+        "collapse_steps": Option(40000, "further relaxation that decides whether the wall runs away", 0, None),
+        "collapse_ratio": Option(0.2, "collapse: jump of u_w in one creep step / u_w at the start of creep", 0,
+                                 None, lo_open=True),
+        "collapse_wall_fraction": Option(0.05, "collapse: u_w / opening radius", 0, None, lo_open=True),
+        "max_creep_steps": Option(5000, "cap on creep steps (then censored)", 1, None),
+        "checkpoint_every_s": Option(60.0, "wall seconds between checkpoints (0: none)", 0, None, unit="s"),
+        "resume": Option(False, "continue from OUT/checkpoint.npz"),
+        "stop_after_creep_steps": Option(0, "checkpoint and stop after this many creep steps (0: run on)", 0, None),
+    }
+    curve_columns = ("time_s", "creep_step", "step", "wall_displacement_m", "dx_hole_m", "dy_hole_m",
+                     "failed_tension", "failed_shear")
+
+    def __init__(self, rock="kirchberg", **kw):
+        super().__init__(rock=rock, **kw)
+        o = self.opts
+        if not o["hole_diameter_m"] < o["width_m"]:
+            raise ParameterError(f"option hole_diameter_m = {o['hole_diameter_m']:g} m must lie in (0, width_m = "
+                                 f"{o['width_m']:g}) m: the opening must fit inside the plate")
+        if o["scheme"] not in ("error-controlled", "thesis"):
+            raise ParameterError(f"option scheme = {o['scheme']!r}; valid: error-controlled, thesis")
+
+    # ------------------------------------------------------------ set-up
+    def geometry(self):
+        o = self.opts
+        d1, d2 = self.grain_sizes()
+        W, D = o["width_m"], o["hole_diameter_m"]
+        a = 0.5 * D
+        hmin = min(o["wall_grain_ratio"] * d1, 0.25 * (0.5 * (W - D)))
+        if d1 > 0.5 * (W - D):
+            raise ParameterError(f"grain edge d1 = {d1:g} m of resolution {self.resolution!r} is larger than half "
+                                 f"the ligament (W0 - D0)/2 = {0.5 * (W - D):g} m; use a finer resolution")
+        c = (0.5 * W, 0.5 * W)
+        g = o["grading"]
+        spec = geometry.plate_with_hole(W, W, D, segment_m=0.5 * hmin)
+        size = lambda x, y: np.minimum(hmin + g * np.maximum(np.hypot(x - c[0], y - c[1]) - a, 0.0), d1)  # noqa
+        tess = geometry.tessellate(spec, hmin, self.seed, size_function=size)
+        return spec, tess, d2, hmin, np.array(c), a
+
+    def loading(self, asm, c, fraction):
+        o = self.opts
+        xy = asm.node_ref
+        bot, top = asm.nodes_tagged("bottom"), asm.nodes_tagged("top")
+        fixed = {int(bot[np.argmin(np.abs(xy[bot, 0] - c[0]))]): 3, int(top[np.argmin(np.abs(xy[top, 0] - c[0]))]): 1}
+        s0, k0 = o["s0_pa"] * fraction, o["k0"]
+        return Loading(pressures={"top": s0, "bottom": s0, "left": k0 * s0, "right": k0 * s0}, fixed=fixed)
+
+    def elastic_check(self, spec, tess, d2, hmin, c, a, prog):
+        """Stage 1 on an unbreakable copy: Kirsch wall ratios (see the module docstring)."""
+        o = self.opts
+        el = self.rock.with_contact(tensile_strength_pa=UNBREAKABLE_PA, cohesion_pa=UNBREAKABLE_PA)
+        asm = geometry.assemble(spec, el, tess, self.seed, d2)
+        model = Model(asm, self.loading(asm, c, 1.0), self.settings)
+        solver = Solver(model)
+        prog.update(f"{self.name} elastic check (unbreakable copy)")
+        steps = solver.relax(1e-5, o["elastic_relax_steps"], chunk=500, watch_failures=False)
+        sig = model.zone_stress()
+        band = o["kirsch_band_m"] or 2.0 * hmin
+        s0, k0 = o["s0_pa"], o["k0"]
+        res = {"elastic_steps": steps, "elastic_unbalanced_ratio": solver.unbalanced_force_ratio(),
+               "kirsch_band_m": band, "elastic_failed": model.C - model.failed_counts()["intact"]}
+        for where in ("sidewall", "crown"):
+            sim, n = wall_stress(asm, sig, c, a, s0, k0, where, band)
+            ref = kirsch_wall(s0, k0, where)
+            ok = abs(ref) >= 0.02 * s0
+            res[f"kirsch_{where}_pa"] = -ref  # compression positive, as the thesis quotes them
+            res[f"simulated_{where}_pa"] = -sim
+            res[f"kirsch_{where}_ratio"] = sim / ref if ok else None
+            res[f"kirsch_{where}_zones"] = n
+        return res
+
+    # ------------------------------------------------------------ statistics
+    def failure_statistics(self, asm, state, c, a):
+        h = orientation_histogram(asm, state, axis_angle_deg=90.0, within_deg=30.0)
+        L = asm.sc_length
+        failed = state != 0
+        tot = float(L[failed].sum())
+        out = {"failed_length_m": tot,
+               "tension_length_fraction": float(L[state == 1].sum() / tot) if tot > 0 else None,
+               "shear_length_fraction": float(L[state == 2].sum() / tot) if tot > 0 else None,
+               "fraction_within_30deg_of_vertical": _num(h["failed"]["fraction_within"]),
+               "tension_within_30deg_of_vertical": _num(h["tension"]["fraction_within"]),
+               "shear_within_30deg_of_vertical": _num(h["shear"]["fraction_within"]),
+               "all_contacts_within_30deg_of_vertical": _num(h["all"]["fraction_within"]),
+               "vertical_enrichment": _num(h["axial_enrichment"]),
+               "dominant_angle_from_vertical_deg": _num(h["failed"]["dominant_angle_deg"]),
+               "anisotropy": _num(h["failed"]["anisotropy"]),
+               "histogram_from_vertical": [_num(v) for v in h["failed"]["histogram"]],
+               "histogram_bin_edges_deg": [float(v) for v in h["bin_edges_deg"]]}
+        # where around the opening: position angle folded into [0, 90] (0 sidewall, 90 crown/invert)
+        p = asm.node_ref[asm.sc_a] - c
+        r = np.hypot(p[:, 0], p[:, 1])
+        pos = np.degrees(np.arctan2(np.abs(p[:, 1]), np.abs(p[:, 0])))
+        near = failed & (r <= 2.0 * a)  # within one radius of the wall
+        wn = float(L[near].sum())
+        out["near_wall_length_fraction"] = wn / tot if tot > 0 else None
+        if wn > 0:
+            out["near_wall_mean_position_deg"] = float(np.sum(L[near] * pos[near]) / wn)
+            out["near_wall_sidewall_fraction"] = float(L[near & (pos < 30)].sum() / wn)
+            out["near_wall_crown_fraction"] = float(L[near & (pos > 60)].sum() / wn)
+            hist, _ = np.histogram(pos[near], bins=np.arange(0.0, 91.0, 15.0), weights=L[near])
+            out["near_wall_position_histogram"] = [float(v) for v in hist / wn]
+        return out
+
+    # ------------------------------------------------------------ run
+    def run(self, out=None, progress=True):
+        self.init_runtime()
+        t_start = time.time()
+        o = self.opts
+        out = None if out is None else pathlib.Path(out)
+        law = law_from_preset(self.rock, o["law"], o["law_overrides"])
+        ckpt = None if out is None else out / "checkpoint.npz"
+        if o["resume"] and (ckpt is None or not ckpt.exists()):
+            raise ParameterError(f"resume: no checkpoint in {out} (option resume needs a folder with checkpoint.npz)")
+        prog = Progress(progress)
+        spec, tess, d2, hmin, c, a = self.geometry()
+        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
+        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
+        solver = Solver(model)
+        creep = Creep(model, law, seed=self.seed)
+        self.model, self.solver, self.creep, self.assembly = model, solver, creep, asm
+        objects = {"model": model, "solver": solver, "creep": creep}
+        wall = asm.nodes_tagged("hole")
+        rel0 = asm.node_ref[wall] - c
+        ix = (np.argmax(rel0[:, 0]), np.argmin(rel0[:, 0]))
+        iy = (np.argmax(rel0[:, 1]), np.argmin(rel0[:, 1]))
+        self.start_captures()
+
+        def wall_state():
+            u = model.positions()[wall] - asm.node_ref[wall]
+            uw = float(np.sqrt(np.mean(np.sum((u - u.mean(axis=0)) ** 2, axis=1))))
+            return uw, float(u[ix[0], 0] - u[ix[1], 0]), float(u[iy[0], 1] - u[iy[1], 1])
+
+        if o["resume"]:
+            st = checkpoint.load(ckpt, objects)
+            rows, loop, creep.time, uw0 = st["rows"], st["loop"], st["time"], st["uw0"]
+            elastic, ramp = st["elastic"], st["ramp"]
+            resumed_at = creep.time
+        else:
+            elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+            n_inc = o["load_increments"]
+            ramp_steps = 0
+            for k in range(1, n_inc + 1):
+                s = o["s0_pa"] * k / n_inc
+                for tag, p in (("top", s), ("bottom", s), ("left", o["k0"] * s), ("right", o["k0"] * s)):
+                    model.set_pressure(tag, p)
+                ramp_steps += solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
+                fc = model.failed_counts()
+                prog.update(f"{self.name} k0 = {o['k0']:g}: loading {s / 1e6:.1f} MPa, failed "
+                            f"{fc['tension'] + fc['shear']}/{model.C}")
+            ramp = {"steps": ramp_steps, "unbalanced_ratio": solver.unbalanced_force_ratio(),
+                    "failed_contacts": model.failed_counts()}
+            rows = {k: [] for k in self.curve_columns}
+            loop, uw0, resumed_at = None, wall_state()[0], None
+        state = {"last": rows["wall_displacement_m"][-1] if rows["wall_displacement_m"] else uw0,
+                 "ckpt_wall": time.time()}
+
+        def record(n):
+            uw, dx, dy = wall_state()
+            fc = model.failed_counts()
+            vals = (creep.time, n, solver.steps, uw, dx, dy, fc["tension"], fc["shear"])
+            for k, v in zip(self.curve_columns, vals):
+                rows[k].append(int(v) if k in ("creep_step", "step", "failed_tension", "failed_shear") else float(v))
+
+        def collapsed(s, cr):
+            uw = wall_state()[0]
+            settled = s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]
+            if not settled and o["collapse_steps"] > 0:
+                done = 0
+                while done < o["collapse_steps"]:
+                    done += s.relax(o["creep_equilibrium_ratio"], min(5000, o["collapse_steps"] - done))
+                    uw = wall_state()[0]
+                    if uw > o["collapse_wall_fraction"] * a:
+                        break
+                    if s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]:
+                        settled = True
+                        break
+            jump = uw - state["last"]
+            state["last"] = uw
+            return bool((not settled and jump > o["collapse_ratio"] * uw0) or uw > o["collapse_wall_fraction"] * a)
+
+        interrupted = {"flag": False}
+
+        def on_sigint(signum, frame):
+            interrupted["flag"] = True
+
+        def save(loop_state):
+            if ckpt is None:
+                return
+            checkpoint.save(ckpt, objects, {"rows": rows, "loop": loop_state, "time": creep.time, "uw0": uw0,
+                                            "elastic": elastic, "ramp": ramp, "scenario": self.name,
+                                            "seed": self.seed})
+            io.write_curves(out / "curves.csv", rows)
+            io.write_json(out / "partial.json", {"scenario": self.name, "partial": True, "time_s": creep.time,
+                                                 "creep_steps": loop_state["n"], "checkpoint": str(ckpt)})
+
+        def on_step(s, cr, loop_state):
+            before = rows["failed_tension"][-1] + rows["failed_shear"][-1] if rows["step"] else 0
+            record(loop_state["n"])
+            nf = rows["failed_tension"][-1] + rows["failed_shear"][-1]
+            if out is not None and nf > before:
+                self.capture(model, cr.time, f"t = {cr.time:.3g} s")
+            now = time.time()
+            if o["checkpoint_every_s"] > 0 and now - state["ckpt_wall"] >= o["checkpoint_every_s"]:
+                save(loop_state)
+                state["ckpt_wall"] = now
+            stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
+            if interrupted["flag"] or stop:
+                save(loop_state)
+                raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
+                                     f"t = {cr.time:.4g} s; checkpoint in {ckpt}"
+                                     + (f" (resume with: taichi-rock run --resume {out})" if ckpt else ""))
+            prog.update(f"{self.name} k0 = {o['k0']:g}: t = {cr.time:.3e} s  u_w {rows['wall_displacement_m'][-1]:.3e} m"
+                        f"  failed {nf}/{model.C}", min(1.0, math.log10(1 + cr.time) / math.log10(1 + o["t_max_s"])))
+
+        failed_on_loading = False
+        if loop is None:
+            record(0)
+            if out is not None:
+                self.capture(model, 0.0, "loaded")
+            loop = {"n": 0, "dt_th": o["dt_min_s"], "mech0": solver.steps}
+            failed_on_loading = ramp["unbalanced_ratio"] > o["creep_equilibrium_ratio"] and collapsed(solver, creep)
+            state["last"] = uw0  # the ramp is not a creep-step jump
+        if failed_on_loading:
+            res = {"lifetime_s": 0.0, "censored": False, "creep_steps": 0, "mechanical_steps": 0}
+        else:
+            old = signal.signal(signal.SIGINT, on_sigint) if _main_thread() else None
+            try:
+                res = run_to_failure(solver, creep, collapsed, o["t_max_s"], scheme=o["scheme"],
+                                     relax_ratio=o["creep_equilibrium_ratio"], relax_steps=o["relax_steps"],
+                                     dt_min=o["dt_min_s"], dt_max=o["dt_max_s"], on_step=on_step,
+                                     max_creep_steps=o["max_creep_steps"], loop=loop)
+            finally:
+                if old is not None:
+                    signal.signal(signal.SIGINT, old)
+        record(res["creep_steps"])
+        prog.done()
+        nf = np.array(rows["failed_tension"]) + np.array(rows["failed_shear"])
+        rows["damage_index"] = list(damage_index(nf))
+        state_c = model.contact_states()
+        summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
+                   **asm.summary(), "options": o, "k0": o["k0"], "s0_pa": o["s0_pa"], "width_m": o["width_m"],
+                   "hole_diameter_m": o["hole_diameter_m"], "wall_grain_edge_m": hmin, **res,
+                   "failed_on_loading": failed_on_loading, **elastic, "ramp": ramp,
+                   "collapse_criterion": "relaxation unsettled after relax_steps + collapse_steps and u_w jump in "
+                                         "that creep step > collapse_ratio x u_w(creep start), or u_w > "
+                                         "collapse_wall_fraction x radius",
+                   "wall_displacement_start_m": uw0, "wall_displacement_end_m": rows["wall_displacement_m"][-1],
+                   "law": law.law, "law_set": o["law"],
+                   "law_parameters": {k: getattr(law, k) for k in law.__dataclass_fields__},
+                   "scheme": o["scheme"], "stages": creep_stages(rows["time_s"], rows["wall_displacement_m"]),
+                   "failed_contacts": model.failed_counts(), "n_contacts": model.C,
+                   "orientation": self.failure_statistics(asm, state_c, c, a), "resumed_at_s": resumed_at,
+                   "wall_time_s": time.time() - t_start}
+        self.curves = rows
+        if out is not None:
+            self.capture(model, float(np.nextafter(creep.time, np.inf)), "final")
+            self.write_series(out, asm)
+            self.write(out, summary, rows)
+            for f in (ckpt, out / "partial.json"):
+                if f.exists():
+                    f.unlink()
+        return summary
+
+
+def _num(v):
+    v = float(v)
+    return v if math.isfinite(v) else None

@@ -1,0 +1,95 @@
+"""Tunnel scenario (thesis Sec. 5.3): elastic Kirsch check, a short creep run, bad input.
+
+Measured at coarse resolution (Kirchberg II, seed 0, 298 grains, 0.5 mm grains at the wall),
+simulated / Kirsch (infinite plate) tangential wall stress:
+
+* thesis plate W0 / D0 = 50 / 12.5 = 4: k0 = 1.0: sidewall 1.039, crown 1.134 (the crown
+  misses 10 %: a homogeneous one-mineral rock on the same mesh gives 1.075 / 1.073, so ~7 % is
+  the finite plate and the rest the scatter of the three minerals over ~30 zones; strict xfail);
+  k0 = 0.25: sidewall 1.19, crown 2.3 (Kirsch -0.25 s0 tension, model about -0.58 s0). The
+  square plate is too small for Kirsch at k0 = 0.25: the vertical load alone concentrates
+  ~3.7 s0 at the sidewall and ~1.5 s0 tension at the crown instead of 3 and 1, and the crown
+  value is the small difference of two such terms. The 10 % check holds for k0 = 1 only;
+  for k0 = 0.25 it is an expected failure (strict xfail, so a change shows up).
+* the same coarse mesh in a plate of W / D = 12 (width 0.15 m), k0 = 0.25: sidewall 1.029,
+  crown 1.003: the method and the model reproduce Kirsch when the plate is large enough.
+"""
+import numpy as np
+import pytest
+
+from scenarios import get
+from scenarios.base import Progress
+from scenarios.tunnel import Tunnel, kirsch_tangential, kirsch_wall
+from taichi_rock.params import ParameterError
+
+
+def elastic(k0, **opts):
+    sc = Tunnel(rock="kirchberg", resolution="coarse", options={"k0": k0, **opts})
+    sc.init_runtime()
+    spec, tess, d2, hmin, c, a = sc.geometry()
+    res = sc.elastic_check(spec, tess, d2, hmin, c, a, Progress(False))
+    print(f"\nk0 = {k0} {opts}: sidewall {res['kirsch_sidewall_ratio']:.4f} crown {res['kirsch_crown_ratio']:.4f} "
+          f"({res['elastic_steps']} steps, unbalanced {res['elastic_unbalanced_ratio']:.2e})")
+    assert res["elastic_failed"] == 0
+    return res
+
+
+def test_kirsch_formula_wall_values():
+    c, a, s0 = np.zeros(2), 1.0, 1.0
+    for k0 in (0.0, 0.25, 1.0):
+        side, _, _ = kirsch_tangential(np.array([[a, 0.0], [-a, 0.0]]), c, a, s0, k0)
+        crown, _, _ = kirsch_tangential(np.array([[0.0, a], [0.0, -a]]), c, a, s0, k0)
+        assert side == pytest.approx(kirsch_wall(s0, k0, "sidewall"))
+        assert crown == pytest.approx(kirsch_wall(s0, k0, "crown"))
+    assert kirsch_wall(60e6, 0.25, "crown") == pytest.approx(15e6)  # tension, 0.25 s0
+
+
+@pytest.fixture(scope="module")
+def k0_1():
+    return elastic(1.0)
+
+
+def test_kirsch_k0_1_sidewall(k0_1):
+    assert k0_1["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+@pytest.mark.xfail(strict=True, reason="measured 1.134: finite plate (~1.07, homogeneous rock) + mineral scatter "
+                                       "in the ~30 crown zones of the coarse mesh")
+def test_kirsch_k0_1_crown(k0_1):
+    assert k0_1["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+@pytest.mark.xfail(strict=True, reason="W0/D0 = 4 is a finite plate: measured sidewall 1.19, crown 2.3 x Kirsch")
+def test_kirsch_k0_025_thesis_plate():
+    r = elastic(0.25)
+    assert r["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert r["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+def test_kirsch_k0_025_large_plate():
+    r = elastic(0.25, width_m=0.15)
+    assert r["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert r["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+def test_short_creep_run(tmp_path):
+    s = get("tunnel")(rock="kirchberg", resolution="coarse", options={"k0": 1.0, "t_max_s": 1e3}).run(
+        out=tmp_path, progress=False)
+    assert isinstance(s["censored"], bool)
+    assert s["lifetime_s"] >= 0
+    if s["censored"]:
+        assert s["lifetime_s"] == pytest.approx(1e3)
+    for k in ("k0", "s0_pa", "kirsch_sidewall_ratio", "kirsch_crown_ratio", "failed_contacts", "orientation",
+              "law_parameters"):
+        assert k in s
+    assert s["law_set"] == "HC-1" and s["law"] == "hillig-charles"
+    assert s["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert (tmp_path / "summary.json").exists() and (tmp_path / "curves.csv").exists()
+    assert (tmp_path / "contacts.pvd").exists()
+
+
+def test_hole_larger_than_plate():
+    with pytest.raises(ParameterError, match="hole_diameter_m"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"hole_diameter_m": 0.06})
+    with pytest.raises(ParameterError, match="k0"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 1.5})
