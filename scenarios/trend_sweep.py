@@ -21,8 +21,8 @@ import numpy as np
 from taichi_rock import io
 from taichi_rock.sweep import RunSpec, run_sweep
 
-STRESSES = {("charles", "tension"): (7e6, 8.5e6, 10e6), ("charles", "shear"): (12e6, 14e6, 16e6),
-            ("hillig-charles", "tension"): (3e6, 4e6, 5e6), ("hillig-charles", "shear"): (14e6, 17e6, 20e6)}
+STRESSES = {("charles", "tension"): (7e6, 8.5e6, 10e6), ("charles", "shear"): (3e6, 4e6, 5e6),
+            ("hillig-charles", "tension"): (3e6, 4e6, 5e6), ("hillig-charles", "shear"): (3e6, 3.5e6, 4e6)}
 SETS = {("charles", "tension"): "single-contact-tension", ("charles", "shear"): "single-contact-shear",
         ("hillig-charles", "tension"): "single-contact-hc", ("hillig-charles", "shear"): "single-contact-hc"}
 BASE = {"charles": {"A_I_m_per_s": 1e-4, "n_I": 16.0, "A_II_m_per_s": 1e-4, "n_II": 16.0},

@@ -81,7 +81,11 @@ def cmd_render(args):
     from viz import plots, render
     folder = pathlib.Path(args.folder)
     pics = render.render_folder(folder)
-    curves = [plots.stress_strain(folder), plots.energies(folder)]
+    header = (folder / "curves.csv").read_text().split("\n", 1)[0].split(",")
+    if "time_s" in header:  # time-dependent run
+        curves = [plots.creep_curves(folder)]
+    else:
+        curves = [plots.stress_strain(folder), plots.energies(folder)]
     print(f"rendered {', '.join(v for k, v in pics.items() if k != 'render_time_s')} "
           f"({pics['render_time_s']:.2f} s per picture) and {', '.join(curves)}")
     return 0

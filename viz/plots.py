@@ -59,6 +59,34 @@ def stress_strain(folder, png=None):
     return _save(fig, png or folder / "pictures" / "stress_strain.png")
 
 
+def creep_curves(folder, png=None):
+    """Time-dependent runs: every strain / displacement column and the damage index
+    D_n(t) = N_c(t)/N_c(t_f) against time (log axis from the first creep step)."""
+    folder = pathlib.Path(folder)
+    c = read_curves(folder / "curves.csv")
+    s = read_summary(folder)
+    t = c["time_s"]
+    keep = t > 0
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6), dpi=150)
+    for k in c:
+        if (k.endswith("_strain") or k.endswith("_displacement_m")) and np.any(np.isfinite(c[k])):
+            scale, unit = (1e3, "1e-3") if k.endswith("_strain") else (1e6, "um")
+            ax[0].semilogx(t[keep], c[k][keep] * scale, label=f"{k} ({unit})")
+    ax[0].set_xlabel("time (s)")
+    ax[0].legend(fontsize=7)
+    life = s.get("lifetime_s")
+    ax[0].set_title(f"{s.get('scenario')} {s.get('rock')}: lifetime {life:.3g} s"
+                    + (" (censored)" if s.get("censored") else "") if life is not None else "", fontsize=9)
+    nc = c["failed_tension"] + c["failed_shear"]
+    n0, n1 = nc[0], nc.max()
+    dn = (nc - n0) / max(n1 - n0, 1)
+    ax[1].semilogx(t[keep], dn[keep], "r-", label="D_n = N_c(t) / N_c(t_f)")
+    ax[1].set_xlabel("time (s)")
+    ax[1].set_ylabel("damage index")
+    ax[1].legend(fontsize=8)
+    return _save(fig, png or folder / "pictures" / "creep_curves.png")
+
+
 def energies(folder, png=None):
     folder = pathlib.Path(folder)
     c = read_curves(folder / "curves.csv")
