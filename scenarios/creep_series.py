@@ -97,7 +97,7 @@ def main(argv=None):
                      f"{r['creep_steps']} | {r['mechanical_steps']} | {r['stages']['stages_found']} | {labtxt} |")
     hc_rows = [r for r in scheme_rows if r["run"].startswith("scheme_hc")]
     ch_rows = [r for r in scheme_rows if r["run"].startswith("scheme_charles")]
-    ec = next((r for r in hc_rows if r["status"] != "failed" and r["scheme"] == "error-controlled"), None)
+    ec = next((r for r in hc_rows if r["status"] != "failed" and r["options"]["scheme"] == "error-controlled"), None)
     lines += ["", "## Time-step schemes", "",
               "Single contact line under constant tension (tension-lifetime, Hillig-Charles set single-contact-hc, "
               "5 MPa). The error-controlled scheme steps exactly to the next contact failure (exact for "
@@ -109,7 +109,7 @@ def main(argv=None):
             lines.append(f"| {r['run']} | failed: {r['error']} | | | | |")
             continue
         rel = f"{100 * (r['lifetime_s'] / ec['lifetime_s'] - 1):+.2f} %" if ec else "-"
-        lines.append(f"| {r['scheme']} | {r['options']['dt_max_s']:g} | {r['lifetime_s']:.6g} | {rel} | "
+        lines.append(f"| {r['options']['scheme']} | {r['options']['dt_max_s']:g} | {r['lifetime_s']:.6g} | {rel} | "
                      f"{r['creep_steps']} | {r['mechanical_steps']} |")
     lines += ["", "Tolerance of the error-controlled scheme, Charles set single-contact-tension at 8 MPa (the "
               "tolerance bounds the RK4 step in ln a of the cracks that do not fail in a step):", "",

@@ -129,5 +129,5 @@ def lifetime_vs_load(rows, png, x_key="stress_pa", x_label="stress (MPa)", x_sca
             drawn["censored"] += int(c.sum())
     ax.set_xlabel(x_label)
     ax.set_ylabel("lifetime (s)")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6, loc="lower left", framealpha=0.6)
     return _save(fig, png), drawn
