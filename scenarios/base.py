@@ -84,6 +84,10 @@ class Scenario:
         self.resolution = resolution
         self.opts = self.resolve_options(options or {})
         self.grain_sizes()  # validate the resolution now, before anything is written to an output folder
+        cal = self.rock.extra.get("calibration")
+        if cal and str(cal.get("resolution")) != str(resolution):
+            print(f"warning: rock {self.rock.name!r} was calibrated at resolution {cal.get('resolution')!r}; this run "
+                  f"uses {resolution!r}, where its macro-properties differ (docs/comparison.md)", file=sys.stderr)
         self.settings = settings or SolverSettings()
         self.arch, self.precision = arch, precision
 

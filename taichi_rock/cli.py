@@ -131,7 +131,8 @@ def cmd_calibrate(args):
                       out=args.out, max_evals=args.max_evals, scheduler=args.scheduler, n_workers=args.workers,
                       verify_seeds=args.verify_seeds, save_preset=not args.no_save,
                       progress=lambda m: print(m, file=sys.stderr, flush=True), check=check,
-                      start=json.loads(pathlib.Path(args.start).read_text())["factors"] if args.start else None)
+                      start=json.loads(pathlib.Path(args.start).read_text())["factors"] if args.start else None,
+                      target_tol=args.target_tol)
     print(json.dumps({"rock": r["rock"], "factors": r["factors"], "wall_time_s": r["wall_time_s"],
                       "errors_vs_target": {t: v["error_vs_target"] for t, v in r["verification"].items()}}))
     print(f"calibrated preset: {r['rock']}-calibrated (report {args.out}/report.md)")
@@ -180,6 +181,8 @@ def main(argv=None):
     c.add_argument("--rock", required=True)
     c.add_argument("--targets", default="lab", help="'lab', names (E,nu,...) or name=value pairs with units, "
                    "e.g. sigma_c=118MPa,E=24.8GPa,nu=0.392,sigma_t=6.42MPa")
+    c.add_argument("--target-tol", type=float, default=0.01,
+                   help="stop once every target is within this relative error (default 0.01)")
     c.add_argument("--start", default=None, help="calibration.json of an earlier calibration: start from its factors")
     c.add_argument("--check", default=None, help="properties measured in the final check only (same syntax)")
     c.add_argument("--knobs", default=None, help="comma list of stiffness, shear_ratio, tensile, cohesion, friction")
