@@ -204,10 +204,7 @@ class CreepTest:
             state["last_eps"] = ea
             return jump > o["collapse_strain_ratio"] * eps0 or load() < 0.8 * target
 
-        interrupted = {"flag": False}
-
-        def on_sigint(signum, frame):
-            interrupted["flag"] = True
+        interrupted = SigintFlag()
 
         def save(loop_state):
             if ckpt is None:
@@ -228,7 +225,7 @@ class CreepTest:
                 save(loop_state)
                 state["ckpt_wall"] = now
             stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
-            if interrupted["flag"] or stop:
+            if interrupted.raised or stop:
                 save(loop_state)
                 raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
                                      f"t = {c.time:.4g} s; checkpoint in {ckpt}"
@@ -243,15 +240,8 @@ class CreepTest:
             if out is not None:
                 self.capture(model, 0.0, "loaded")
             loop = {"n": 0, "dt_th": o["dt_min_s"], "mech0": solver.steps}
-        old = signal.signal(signal.SIGINT, on_sigint) if _main_thread() else None
-        try:
-            res = run_to_failure(solver, creep, collapsed, o["t_max_s"], scheme=o["scheme"],
-                                 relax_ratio=o["creep_equilibrium_ratio"], relax_steps=o["relax_steps"],
-                                 dt_min=o["dt_min_s"], dt_max=o["dt_max_s"], on_step=on_step,
-                                 max_creep_steps=o["max_creep_steps"], loop=loop)
-        finally:
-            if old is not None:
-                signal.signal(signal.SIGINT, old)
+        with interrupted:
+            res = creep_to_failure(solver, creep, collapsed, o, on_step, loop)
         record(res["creep_steps"])
         prog.done()
         nf = np.array(rows["failed_tension"]) + np.array(rows["failed_shear"])
@@ -279,6 +269,34 @@ class CreepTest:
 def _main_thread():
     import threading
     return threading.current_thread() is threading.main_thread()
+
+
+class SigintFlag:
+    """While active, Ctrl-C only sets ``raised``; the creep loop checks it at its next
+    consistent state, writes a checkpoint and stops (see ``creep_to_failure``)."""
+
+    def __init__(self):
+        self.raised = False
+
+    def __enter__(self):
+        self._old = signal.signal(signal.SIGINT, self._handler) if _main_thread() else None
+        return self
+
+    def _handler(self, signum, frame):
+        self.raised = True
+
+    def __exit__(self, *exc):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
+
+
+def creep_to_failure(solver, creep, failed, o, on_step, loop):
+    """``run_to_failure`` with the creep options ``o`` of CREEP_OPTIONS."""
+    return run_to_failure(solver, creep, failed, o["t_max_s"], scheme=o["scheme"],
+                          relax_ratio=o["creep_equilibrium_ratio"], relax_steps=o["relax_steps"],
+                          dt_min=o["dt_min_s"], dt_max=o["dt_max_s"], on_step=on_step,
+                          max_creep_steps=o["max_creep_steps"], loop=loop)
 
 
 class CreepUCS(CreepTest, UniaxialCompression):

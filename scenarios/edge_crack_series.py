@@ -209,12 +209,8 @@ def run_series(out, options=None, sensitivity=False, k_check=False, progress=Tru
 
 def _parse_sets(items):
     from scenarios.edge_crack import EdgeCrack
-    given = {}
-    for it in items or []:
-        if "=" not in it:
-            raise SystemExit(f"error: --set expects name=value, got {it!r}")
-        k, v = it.split("=", 1)
-        given[k.strip()] = v.strip()
+    from taichi_rock.cli import _parse_sets as parse
+    given = parse(items)
     for k in ("a0_m", "stress_pa"):
         if k in given:
             raise SystemExit(f"error: --set {k} is fixed per point by Tables 4.2 / 4.3")

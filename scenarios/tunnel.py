@@ -54,7 +54,6 @@ VTU snapshots (loaded, each creep step with new failures thinned to 12, final) f
 """
 import math
 import pathlib
-import signal
 import time
 
 import numpy as np
@@ -62,14 +61,14 @@ import numpy as np
 from taichi_rock import checkpoint, geometry, io
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
 from taichi_rock.analysis.failure_modes import orientation_histogram
-from taichi_rock.creep import Creep, law_from_preset, run_to_failure
+from taichi_rock.creep import Creep, law_from_preset
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
 
 from .base import Option, Progress, Scenario
-from .creep import RunInterrupted, _main_thread
+from .creep import RunInterrupted, SigintFlag, creep_to_failure
 
 UNBREAKABLE_PA = 1e12
 
@@ -314,10 +313,7 @@ class Tunnel(Scenario):
             state["last"] = uw
             return bool((not settled and jump > o["collapse_ratio"] * uw0) or uw > o["collapse_wall_fraction"] * a)
 
-        interrupted = {"flag": False}
-
-        def on_sigint(signum, frame):
-            interrupted["flag"] = True
+        interrupted = SigintFlag()
 
         def save(loop_state):
             if ckpt is None:
@@ -340,7 +336,7 @@ class Tunnel(Scenario):
                 save(loop_state)
                 state["ckpt_wall"] = now
             stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
-            if interrupted["flag"] or stop:
+            if interrupted.raised or stop:
                 save(loop_state)
                 raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
                                      f"t = {cr.time:.4g} s; checkpoint in {ckpt}"
@@ -359,15 +355,8 @@ class Tunnel(Scenario):
         if failed_on_loading:
             res = {"lifetime_s": 0.0, "censored": False, "creep_steps": 0, "mechanical_steps": 0}
         else:
-            old = signal.signal(signal.SIGINT, on_sigint) if _main_thread() else None
-            try:
-                res = run_to_failure(solver, creep, collapsed, o["t_max_s"], scheme=o["scheme"],
-                                     relax_ratio=o["creep_equilibrium_ratio"], relax_steps=o["relax_steps"],
-                                     dt_min=o["dt_min_s"], dt_max=o["dt_max_s"], on_step=on_step,
-                                     max_creep_steps=o["max_creep_steps"], loop=loop)
-            finally:
-                if old is not None:
-                    signal.signal(signal.SIGINT, old)
+            with interrupted:
+                res = creep_to_failure(solver, creep, collapsed, o, on_step, loop)
         record(res["creep_steps"])
         prog.done()
         nf = np.array(rows["failed_tension"]) + np.array(rows["failed_shear"])

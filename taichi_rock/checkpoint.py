@@ -6,13 +6,12 @@ rock, seed and resolution give the same assembly), so a resumed run continues fr
 exact bits it stopped at: on the CPU the result is identical to an uninterrupted run.
 """
 import json
-import os
 import pathlib
-import tempfile
 
 import numpy as np
 from taichi.lang.field import Field
 
+from . import io
 from .params import ParameterError
 
 
@@ -28,17 +27,7 @@ def save(path, objects: dict, state: dict) -> pathlib.Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {f"{p}.{k}": f.to_numpy() for p, o in objects.items() for k, f in fields_of(o).items()}
     arrays["__state__"] = np.frombuffer(json.dumps(state).encode(), dtype=np.uint8)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    io.atomic_write(path, lambda fh: np.savez(fh, **arrays), binary=True)
     return path
 
 

@@ -11,13 +11,15 @@ import tempfile
 import numpy as np
 
 
-def atomic_write_text(path, text: str) -> None:
+def atomic_write(path, write, binary: bool = False) -> None:
+    """Call ``write(file)`` on a temporary file next to ``path``, fsync it, then rename it
+    over ``path``: readers see the old file or the complete new one, never a torn one."""
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb" if binary else "w") as fh:
+            write(fh)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -25,6 +27,10 @@ def atomic_write_text(path, text: str) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def atomic_write_text(path, text: str) -> None:
+    atomic_write(path, lambda fh: fh.write(text))
 
 
 def _jsonable(o):

@@ -115,9 +115,5 @@ def edge_crack_series(rows, png, thesis_dem=None) -> str:
                 fontsize=9)
     c.grid(True, which="major", alpha=0.3)
     c.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    png = pathlib.Path(png)
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png)
-    plt.close(fig)
-    return str(png)
+    from viz.plots import _save
+    return _save(fig, png)
