@@ -68,7 +68,14 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
     pairs = tuple((p["minerals"][0], p["minerals"][1], _contact(p, f"contact pair {p.get('minerals')}"))
                   for p in d.get("contact_pairs", []))
     known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "minerals", "contact_pairs",
-             "subcritical"}
+             "subcritical", "calibration"}
+    unknown = set(d) - known
+    if unknown:  # a typo would otherwise fall back silently to a default (e.g. grain_edge_m)
+        import difflib
+        hints = [f"{k!r} (did you mean {m[0]!r}?)" if (m := difflib.get_close_matches(k, known, 1)) else repr(k)
+                 for k in sorted(unknown)]
+        raise ParameterError(f"rock {d.get('name', default_name)!r}: unknown top-level key(s) {', '.join(hints)}; "
+                             f"known: {sorted(known)}")
     return Rock(name=d.get("name", default_name), minerals=minerals,
                 grain_edge_m=d.get("grain_edge_m", 0.002), zone_edge_m=d.get("zone_edge_m"),
                 description=d.get("description", ""), provenance=d.get("provenance", ""),
