@@ -179,7 +179,7 @@ class CreepTest:
                 prog.update(f"{self.name} loading to {o['load_ratio']:.3f} x {p_st:.4g} N/m: {load():.4g} N/m")
             rows = {k: [] for k in self.curve_columns}
             loop, eps0, resumed_at = None, strains()[0], None
-        state = {"last_eps": rows["axial_strain"][-1] if rows["axial_strain"] else eps0, "ckpt_wall": time.time()}
+        state = {"last_eps": rows["axial_strain"][-1] if rows["axial_strain"] else eps0}
 
         def record(n):
             ea, el = strains()
@@ -204,32 +204,14 @@ class CreepTest:
             state["last_eps"] = ea
             return jump > o["collapse_strain_ratio"] * eps0 or load() < 0.8 * target
 
-        interrupted = SigintFlag()
-
-        def save(loop_state):
-            if ckpt is None:
-                return
-            checkpoint.save(ckpt, objects, {"rows": rows, "loop": loop_state, "time": creep.time, "eps0": eps0,
-                                            "scenario": self.name, "seed": self.seed})
-            io.write_curves(out / "curves.csv", rows)  # partial results; summary.json only when complete
-            io.write_json(out / "partial.json", {"scenario": self.name, "partial": True, "time_s": creep.time,
-                                                 "creep_steps": loop_state["n"], "checkpoint": str(ckpt)})
+        ckpts = CreepCheckpoints(o, out, objects, rows, creep, self.name, lambda: {"eps0": eps0, "seed": self.seed})
 
         def on_step(s, c, loop_state):
             n_failed = rows["failed_tension"][-1] + rows["failed_shear"][-1] if rows["step"] else 0
             record(loop_state["n"])
             if out is not None and rows["failed_tension"][-1] + rows["failed_shear"][-1] > n_failed:
                 self.capture(model, c.time, f"t = {c.time:.3g} s")
-            now = time.time()
-            if o["checkpoint_every_s"] > 0 and now - state["ckpt_wall"] >= o["checkpoint_every_s"]:
-                save(loop_state)
-                state["ckpt_wall"] = now
-            stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
-            if interrupted.raised or stop:
-                save(loop_state)
-                raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
-                                     f"t = {c.time:.4g} s; checkpoint in {ckpt}"
-                                     + (f" (resume with: taichi-rock run --resume {out})" if ckpt else ""))
+            ckpts.after_step(loop_state)
             fc = rows["failed_tension"][-1] + rows["failed_shear"][-1]
             prog.update(f"{self.name} t = {c.time:.3e} s  strain {rows['axial_strain'][-1] * 1e3:.4f}e-3  "
                         f"failed {fc}/{model.C}", min(1.0, math.log10(1 + c.time) / math.log10(1 + o["t_max_s"])))
@@ -240,7 +222,7 @@ class CreepTest:
             if out is not None:
                 self.capture(model, 0.0, "loaded")
             loop = {"n": 0, "dt_th": o["dt_min_s"], "mech0": solver.steps}
-        with interrupted:
+        with ckpts.sigint:
             res = creep_to_failure(solver, creep, collapsed, o, on_step, loop)
         record(res["creep_steps"])
         prog.done()
@@ -260,15 +242,55 @@ class CreepTest:
             self.capture(model, float(np.nextafter(creep.time, np.inf)), "final")
             self.write_series(out, asm)
             self.write(out, summary, rows)
-            for f in (ckpt, out / "partial.json"):
-                if f.exists():
-                    f.unlink()  # the run is complete: its results replace the checkpoint
+            ckpts.done()
         return summary
 
 
 def _main_thread():
     import threading
     return threading.current_thread() is threading.main_thread()
+
+
+class CreepCheckpoints:
+    """Checkpoints of a creep loop: every ``checkpoint_every_s`` wall seconds, on Ctrl-C and
+    after ``stop_after_creep_steps`` (then the run stops with :class:`RunInterrupted`). Called
+    only at consistent states (after a creep step's relaxation); ``state()`` returns the
+    scenario's own JSON-able state that resuming needs."""
+
+    def __init__(self, opts, out, objects, rows, creep, name, state):
+        self.o, self.out, self.objects, self.rows, self.creep, self.name = opts, out, objects, rows, creep, name
+        self.path = None if out is None else out / "checkpoint.npz"
+        self.state = state
+        self.last_wall = time.time()
+        self.sigint = SigintFlag()
+
+    def save(self, loop_state):
+        if self.path is None:
+            return
+        checkpoint.save(self.path, self.objects, {"rows": self.rows, "loop": loop_state, "time": self.creep.time,
+                                                  "scenario": self.name, **self.state()})
+        io.write_curves(self.out / "curves.csv", self.rows)  # partial results; summary.json only when complete
+        io.write_json(self.out / "partial.json", {"scenario": self.name, "partial": True, "time_s": self.creep.time,
+                                                  "creep_steps": loop_state["n"], "checkpoint": str(self.path)})
+
+    def after_step(self, loop_state):
+        o, now = self.o, time.time()
+        if o["checkpoint_every_s"] > 0 and now - self.last_wall >= o["checkpoint_every_s"]:
+            self.save(loop_state)
+            self.last_wall = now
+        stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
+        if self.sigint.raised or stop:
+            self.save(loop_state)
+            raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
+                                 f"t = {self.creep.time:.4g} s; checkpoint in {self.path}"
+                                 + (f" (resume with: taichi-rock run --resume {self.out})" if self.path else ""))
+
+    def done(self):
+        """The run is complete: its results replace the checkpoint."""
+        if self.out is not None:
+            for f in (self.path, self.out / "partial.json"):
+                if f.exists():
+                    f.unlink()
 
 
 class SigintFlag:

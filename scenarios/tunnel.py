@@ -58,7 +58,7 @@ import time
 
 import numpy as np
 
-from taichi_rock import checkpoint, geometry, io
+from taichi_rock import checkpoint, geometry
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
 from taichi_rock.analysis.failure_modes import orientation_histogram
 from taichi_rock.creep import Creep, law_from_preset
@@ -68,7 +68,7 @@ from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
 
 from .base import Option, Progress, Scenario
-from .creep import RunInterrupted, SigintFlag, creep_to_failure
+from .creep import CreepCheckpoints, creep_to_failure
 
 UNBREAKABLE_PA = 1e12
 
@@ -286,8 +286,7 @@ class Tunnel(Scenario):
                     "failed_contacts": model.failed_counts()}
             rows = {k: [] for k in self.curve_columns}
             loop, uw0, resumed_at = None, wall_state()[0], None
-        state = {"last": rows["wall_displacement_m"][-1] if rows["wall_displacement_m"] else uw0,
-                 "ckpt_wall": time.time()}
+        state = {"last": rows["wall_displacement_m"][-1] if rows["wall_displacement_m"] else uw0}
 
         def record(n):
             uw, dx, dy = wall_state()
@@ -313,17 +312,8 @@ class Tunnel(Scenario):
             state["last"] = uw
             return bool((not settled and jump > o["collapse_ratio"] * uw0) or uw > o["collapse_wall_fraction"] * a)
 
-        interrupted = SigintFlag()
-
-        def save(loop_state):
-            if ckpt is None:
-                return
-            checkpoint.save(ckpt, objects, {"rows": rows, "loop": loop_state, "time": creep.time, "uw0": uw0,
-                                            "elastic": elastic, "ramp": ramp, "scenario": self.name,
-                                            "seed": self.seed})
-            io.write_curves(out / "curves.csv", rows)
-            io.write_json(out / "partial.json", {"scenario": self.name, "partial": True, "time_s": creep.time,
-                                                 "creep_steps": loop_state["n"], "checkpoint": str(ckpt)})
+        ckpts = CreepCheckpoints(o, out, objects, rows, creep, self.name,
+                                 lambda: {"uw0": uw0, "elastic": elastic, "ramp": ramp, "seed": self.seed})
 
         def on_step(s, cr, loop_state):
             before = rows["failed_tension"][-1] + rows["failed_shear"][-1] if rows["step"] else 0
@@ -331,16 +321,7 @@ class Tunnel(Scenario):
             nf = rows["failed_tension"][-1] + rows["failed_shear"][-1]
             if out is not None and nf > before:
                 self.capture(model, cr.time, f"t = {cr.time:.3g} s")
-            now = time.time()
-            if o["checkpoint_every_s"] > 0 and now - state["ckpt_wall"] >= o["checkpoint_every_s"]:
-                save(loop_state)
-                state["ckpt_wall"] = now
-            stop = o["stop_after_creep_steps"] and loop_state["n"] >= o["stop_after_creep_steps"]
-            if interrupted.raised or stop:
-                save(loop_state)
-                raise RunInterrupted(f"{'stopped' if stop else 'interrupted'} at creep step {loop_state['n']}, "
-                                     f"t = {cr.time:.4g} s; checkpoint in {ckpt}"
-                                     + (f" (resume with: taichi-rock run --resume {out})" if ckpt else ""))
+            ckpts.after_step(loop_state)
             prog.update(f"{self.name} k0 = {o['k0']:g}: t = {cr.time:.3e} s  u_w {rows['wall_displacement_m'][-1]:.3e} m"
                         f"  failed {nf}/{model.C}", min(1.0, math.log10(1 + cr.time) / math.log10(1 + o["t_max_s"])))
 
@@ -355,7 +336,7 @@ class Tunnel(Scenario):
         if failed_on_loading:
             res = {"lifetime_s": 0.0, "censored": False, "creep_steps": 0, "mechanical_steps": 0}
         else:
-            with interrupted:
+            with ckpts.sigint:
                 res = creep_to_failure(solver, creep, collapsed, o, on_step, loop)
         record(res["creep_steps"])
         prog.done()
@@ -381,9 +362,7 @@ class Tunnel(Scenario):
             self.capture(model, float(np.nextafter(creep.time, np.inf)), "final")
             self.write_series(out, asm)
             self.write(out, summary, rows)
-            for f in (ckpt, out / "partial.json"):
-                if f.exists():
-                    f.unlink()
+            ckpts.done()
         return summary
 
 
