@@ -93,3 +93,23 @@ def test_hole_larger_than_plate():
         Tunnel(rock="kirchberg", resolution="coarse", options={"hole_diameter_m": 0.06})
     with pytest.raises(ParameterError, match="k0"):
         Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 1.5})
+
+
+def test_stop_and_resume_is_bit_identical(tmp_path):
+    """k0 = 0.25 (a few creep failures, then censored): stopping after 2 creep steps and
+    resuming gives the same lifetime, failures and final positions as one uninterrupted run."""
+    import numpy as np
+
+    from scenarios.creep import RunInterrupted
+    opts = {"k0": 0.25, "checkpoint_every_s": 0.0}
+    ref = get("tunnel")(rock="kirchberg", resolution="coarse", options=opts)
+    s_ref = ref.run(out=tmp_path / "ref", progress=False)
+    assert s_ref["creep_steps"] > 2
+    with pytest.raises(RunInterrupted):
+        get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "stop_after_creep_steps": 2}).run(
+            out=tmp_path / "cut", progress=False)
+    again = get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "resume": True})
+    s = again.run(out=tmp_path / "cut", progress=False)
+    assert s["lifetime_s"] == s_ref["lifetime_s"] and s["failed_contacts"] == s_ref["failed_contacts"]
+    assert np.array_equal(again.model.positions(), ref.model.positions())
+    assert s["kirsch_sidewall_ratio"] == s_ref["kirsch_sidewall_ratio"]
