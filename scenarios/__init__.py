@@ -1,5 +1,6 @@
 """Scenario classes: one per lab test family. Each builds a specimen and its loading,
 drives the solver and writes summary.json + curves.csv; none defines kernels."""
+from .arch import Arch
 from .compression import TriaxialCompression, UniaxialCompression
 from .creep import CreepCSTBD, CreepUCS
 from .disc import CSTBD, Brazilian
@@ -9,7 +10,7 @@ from .lifetime import ShearLifetime, TensionLifetime
 from .tunnel import Tunnel
 
 SCENARIOS = {cls.name: cls for cls in (UniaxialCompression, TriaxialCompression, Brazilian, CSTBD, TensionLifetime,
-                                       ShearLifetime, CreepUCS, CreepCSTBD, FracturePattern, EdgeCrack, Tunnel)}
+                                       ShearLifetime, CreepUCS, CreepCSTBD, FracturePattern, EdgeCrack, Tunnel, Arch)}
 
 
 def get(name: str):
