@@ -38,6 +38,15 @@ def cmd_run(args):
     elif args.scenario is None:
         raise ParameterError("give a scenario (taichi-rock list shows them) or --resume DIR")
     cls = scenarios.get(args.scenario)
+    for flag in ("srm", "lifetime"):  # --srm / --lifetime choose the mode of a scenario that has them
+        if getattr(args, flag, False):
+            if flag not in getattr(cls, "modes", ()):
+                have = sorted(n for n, c in scenarios.SCENARIOS.items() if flag in getattr(c, "modes", ()))
+                raise ParameterError(f"--{flag}: scenario {args.scenario!r} has no mode {flag!r} (valid for: "
+                                     f"{', '.join(have)})")
+            if sets.get("mode", flag) != flag:
+                raise ParameterError(f"--{flag} contradicts --set mode={sets['mode']}")
+            sets["mode"] = flag
     if "resume" in sets and "resume" not in cls.options:
         raise ParameterError(f"scenario {args.scenario!r} cannot be resumed (only creep scenarios checkpoint)")
     if args.checkpoint_every is not None:
@@ -67,6 +76,9 @@ def cmd_run(args):
         if k in summary:
             label = k[:-2] if k.endswith("_s") else k.split("_pa")[0]
             print(f"{label}: {summary[k] * scale:.4g} {unit}")
+    if "factor_of_safety" in summary:
+        b = summary.get("fos_bracket") or [None, None]
+        print(f"factor_of_safety: {summary['factor_of_safety']:.4g} (stable {b[0]}, failed {b[1]})")
     if "poisson_ratio" in summary:
         print(f"poisson_ratio: {summary['poisson_ratio']:.3f}")
     if "censored" in summary:
@@ -156,6 +168,10 @@ def main(argv=None):
     r.add_argument("--render", action="store_true", help="render crack patterns and plots after the run")
     r.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR from its checkpoint")
     r.add_argument("--checkpoint-every", type=float, metavar="SECONDS", help="wall seconds between checkpoints")
+    mode = r.add_mutually_exclusive_group()
+    mode.add_argument("--srm", action="store_true", help="arch: factor of safety by strength reduction (mode srm)")
+    mode.add_argument("--lifetime", action="store_true", help="arch: lifetime by subcritical crack growth "
+                      "(mode lifetime)")
     r.set_defaults(func=cmd_run)
     rd = sub.add_parser("render", help="render crack patterns and plots of a results folder")
     rd.add_argument("folder")
