@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass
 
 from taichi_rock import io, rocks, runtime, vtu
+from taichi_rock.gap import effects as gap_effects
 from taichi_rock.params import ParameterError, Rock, SolverSettings, _check_range
 
 
@@ -74,15 +75,24 @@ class Scenario:
     name = "scenario"
     description = ""
     options: dict = {}
+    supports_effects = False  # True where the run calls apply_effects (taichi_rock.gap.effects)
 
     def __init__(self, rock: str | Rock = "coconino", seed: int = 0, resolution="thesis", options: dict | None = None,
-                 settings: SolverSettings | None = None, arch: str = "cpu", precision: str = "f64"):
+                 settings: SolverSettings | None = None, arch: str = "cpu", precision: str = "f64",
+                 effects: dict | None = None):
         self.rock = rocks.load(rock) if not isinstance(rock, Rock) else rock
         if int(seed) < 0:
             raise ParameterError(f"seed = {seed!r} must be a non-negative integer")
         self.seed = int(seed)
         self.resolution = resolution
         self.opts = self.resolve_options(options or {})
+        self.effects = gap_effects.resolve(effects)
+        if self.effects and not self.supports_effects:
+            raise ParameterError(f"scenario {self.name!r} does not take unmodelled-physics effects "
+                                 f"({sorted(self.effects)}); those that do: ucs, triaxial, brazilian, cstbd, creep-ucs, "
+                                 "creep-cstbd")
+        self.opts = gap_effects.apply_options(self.name, self.opts, self.effects)
+        self.seed += gap_effects.seed_offset(self.effects)
         self.grain_sizes()  # validate the resolution now, before anything is written to an output folder
         cal = self.rock.extra.get("calibration")
         if cal and str(cal.get("resolution")) != str(resolution):
@@ -146,6 +156,10 @@ class Scenario:
         for value, label, st in caps:
             series.add(asm, st, value, label)
         return series
+
+    def apply_effects(self, model):
+        """Switch on the unmodelled-physics effects of this run in the built model."""
+        gap_effects.apply_model(model, self.effects)
 
     def init_runtime(self):
         runtime.init(self.arch, self.precision)

@@ -38,6 +38,7 @@ import numpy as np
 
 from taichi_rock import checkpoint, io
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
+from taichi_rock.gap import effects as gap_effects
 from taichi_rock.creep import Creep, law_from_preset, run_to_failure
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
@@ -102,8 +103,8 @@ class CreepTest:
             s = json.loads((folder / "summary.json").read_text())
             return s["peak_load_n_per_m"], f"measured on the same specimen ({folder}, reused)"
         opts = {k: v for k, v in o.items() if k in cls.options}
-        sc = cls(rock=self.rock, seed=self.seed, resolution=self.resolution, options=opts, settings=self.settings,
-                 arch=self.arch, precision=self.precision)
+        sc = cls(rock=self.rock, seed=self.seed - gap_effects.seed_offset(self.effects), resolution=self.resolution,
+                 options=opts, settings=self.settings, arch=self.arch, precision=self.precision, effects=self.effects)
         s = sc.run(out=folder, progress=self._progress)
         return s["peak_load_n_per_m"], "measured on the same specimen (same rock, seed, resolution)"
 
@@ -116,7 +117,8 @@ class CreepTest:
                 raise ParameterError(f"rock {self.rock.name!r} has no creep parameter set {AUTO_LAWS}; give "
                                      f"--set law=NAME from {sorted(self.rock.subcritical)}")
         self.law_name = name
-        return law_from_preset(self.rock, name, o["law_overrides"], o["k_ic_pa_sqrt_m"], o["k_iic_pa_sqrt_m"])
+        law = law_from_preset(self.rock, name, o["law_overrides"], o["k_ic_pa_sqrt_m"], o["k_iic_pa_sqrt_m"])
+        return gap_effects.apply_law(law, self.effects)
 
     def lateral_nodes(self, asm, lateral):
         """(left, right) nodes whose mean x gives the lateral strain: the specimen's sides, or
@@ -146,6 +148,7 @@ class CreepTest:
         asm, loading, L, W, lateral = self.build()
         self.length_m, self.width_m = L, W
         model = Model(asm, loading, self.settings)
+        self.apply_effects(model)
         solver = Solver(model)
         creep = Creep(model, law, seed=self.seed, tolerance=o["tolerance"])
         self.model, self.solver, self.creep, self.assembly = model, solver, creep, asm

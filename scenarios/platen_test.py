@@ -46,6 +46,7 @@ class PlatenTest(Scenario):
     (assembly, loading, length_m, width_m, lateral) and ``reduce(rows, peak_row)``."""
 
     stress_label = "stress"
+    supports_effects = True
 
     def build(self):  # pragma: no cover - abstract
         raise NotImplementedError
@@ -70,6 +71,7 @@ class PlatenTest(Scenario):
         asm, loading, self.length_m, self.width_m, lateral = self.build()
         t_build = time.time() - t_start
         model = Model(asm, loading, self.settings)
+        self.apply_effects(model)
         solver = Solver(model)
         self.model, self.solver, self.assembly = model, solver, asm
         self.prepare(solver, model)
@@ -136,6 +138,7 @@ class PlatenTest(Scenario):
         wall = time.time() - t_start
         summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
                    **asm.summary(), "minerals": [m.name for m in self.rock.minerals], "options": o,
+                   "effects": self.effects,
                    "steps": solver.steps, "wall_time_s": wall, "build_time_s": t_build, "stepping_time_s": t_steps,
                    "step_time_s": t_steps / max(solver.steps, 1), "first_batch_time_s_incl_compile": compiled_at,
                    "peak_load_n_per_m": peak, "axial_strain_at_peak": eps_peak, "step_at_peak": rows["step"][ipk],

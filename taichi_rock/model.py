@@ -83,6 +83,12 @@ class Model:
         (self.clen, self.kn, self.ks, self.jt, self.coh, self.tanphi, self.jt_r, self.coh_r, self.tanphi_r,
          self.sn, self.tau, self.un, self.us, self.d_contact) = (_field(f, C) for _ in range(14))
         self.cf = _field(f, C, 2)
+        # unmodelled-physics switches (taichi_rock.gap.effects), off by default:
+        # gap0: initial aperture of pre-existing open microcracks [m] (added to the normal
+        # opening); fric_soft: 1/sigma_ref [1/Pa] of normal-stress-dependent friction
+        # tan(phi) / (1 + max(-sigma_n, 0) fric_soft) (asperity degradation)
+        self.gap0 = _field(f, C)
+        self.fric_soft = ti.field(f, shape=())
         # platens
         plats = loading.platens
         pn_node = np.concatenate([p.nodes for p in plats]).astype(np.int64) if plats else np.zeros(0, np.int64)

@@ -102,13 +102,16 @@ class Solver:
         t = t / t.norm()
         n = ti.Vector([t[1], -t[0]])
         d = (m.x[b] - m.X[b]) - (m.x[a] - m.X[a])
-        un = d.dot(n)
+        un = d.dot(n) + m.gap0[c]
         dus = (m.v[b] - m.v[a]).dot(t) * dt
         kn, ks, L = m.kn[c], m.ks[c], m.clen[c]
         sn0, tau0 = m.sn[c], m.tau[c]
         sn_el, tau_el = kn * un, tau0 + ks * dus
+        fric = 1.0
+        if m.fric_soft[None] > 0.0:
+            fric = 1.0 / (1.0 + ti.max(-sn_el, 0.0) * m.fric_soft[None])
         st, sn, tau = mohr_coulomb_softening(m.state[c], sn_el, tau_el, m.jt[c], m.coh[c],
-                                             m.tanphi[c], m.jt_r[c], m.coh_r[c], m.tanphi_r[c])
+                                             m.tanphi[c] * fric, m.jt_r[c], m.coh_r[c], m.tanphi_r[c] * fric)
         if st != INTACT and ti.abs(d.dot(t)) > 2.0 * L:
             # a failed contact whose nodes slid apart by more than its segment no longer touches:
             # it carries nothing (contacts are node pairs; new contacts are not detected)

@@ -28,13 +28,15 @@ class RunSpec:
     resolution: object = "coarse"
     options: dict = field(default_factory=dict)
     name: str = ""
+    effects: dict = field(default_factory=dict)  # unmodelled-physics effects {name: strength} (taichi_rock.gap)
 
     def key(self) -> str:
         if self.name:
             return self.name
         opts = "_".join(f"{k}={v}" for k, v in sorted(self.options.items()))
+        eff = "_".join(f"{k}={v:g}" for k, v in sorted(self.effects.items()) if v)
         return f"{self.scenario}_{pathlib.Path(str(self.rock)).stem}_s{self.seed}_{self.resolution}" + \
-            (f"_{opts}" if opts else "")
+            (f"_{opts}" if opts else "") + (f"_{eff}" if eff else "")
 
 
 def run_one(spec: dict, out_root: str | None = None) -> dict:
@@ -42,7 +44,8 @@ def run_one(spec: dict, out_root: str | None = None) -> dict:
     os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
     import scenarios
     s = RunSpec(**spec)
-    sc = scenarios.get(s.scenario)(rock=s.rock, seed=s.seed, resolution=s.resolution, options=s.options)
+    sc = scenarios.get(s.scenario)(rock=s.rock, seed=s.seed, resolution=s.resolution, options=s.options,
+                                   effects=s.effects)
     out = None if out_root is None else pathlib.Path(out_root) / s.key()
     summary = sc.run(out=out, progress=False)
     summary["run"] = s.key()

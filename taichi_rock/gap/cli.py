@@ -1,0 +1,157 @@
+"""``taichi-rock gap synth | diagnose | effects | twins``."""
+from __future__ import annotations
+
+import json
+import pathlib
+import sys
+
+
+def add_parser(sub):
+    g = sub.add_parser("gap", help="sim-to-real gap diagnosis: where, which unmodelled effect, how far it shrinks")
+    gs = g.add_subparsers(dest="gap_command", required=True)
+    e = gs.add_parser("effects", help="list the candidate unmodelled effects")
+    e.add_argument("--json", action="store_true")
+    e.set_defaults(func=cmd_effects)
+    s = gs.add_parser("synth", help="synthetic lab data from the simulator with a hidden effect (twin experiments)")
+    s.add_argument("--effect", required=True, help="NAME=STRENGTH (strength in [0, 1]) or 'none'")
+    s.add_argument("--rock", default="kirchberg")
+    s.add_argument("--tests", default="standard", help="e.g. ucs,brazilian,cstbd:theta=0,triaxial:s3=10/20/30MPa")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--out", required=True, help="CSV file to write")
+    _sim_args(s)
+    s.set_defaults(func=cmd_synth)
+    d = gs.add_parser("diagnose", help="diagnose the gap between the simulator and lab rows")
+    d.add_argument("--lab", required=True, help="lab CSV (lab-table schema); 'thesis' = the shipped thesis table")
+    d.add_argument("--rock", default=None, help="rock of the rows to use (default: the only rock in the file)")
+    d.add_argument("--withhold", required=True, help="selector of the withheld rows, e.g. 'test=triaxial,s3>=20MPa'")
+    d.add_argument("--use", default=None, help="selector of the rows to use at all (default: every usable row)")
+    d.add_argument("--budget", type=int, default=None, help="most simulator runs (the plan is trimmed to fit)")
+    d.add_argument("--knobs", default=None, help="calibration knobs (default: one per observable family)")
+    d.add_argument("--candidates", default=None, help="comma list of effects to consider (default: all candidates)")
+    d.add_argument("--noise-seeds", type=int, default=3)
+    d.add_argument("--verify-seeds", type=int, default=2)
+    d.add_argument("--out", required=True)
+    _sim_args(d)
+    d.set_defaults(func=cmd_diagnose)
+    t = gs.add_parser("twins", help="twin experiments: hidden effects, controls; writes the table of all trials")
+    t.add_argument("--out", default="docs/gap_twins.md")
+    t.add_argument("--verify-seeds", type=int, default=0)
+    t.add_argument("--trials", default=None, help="comma list of trial names (default: all)")
+    _sim_args(t)
+    t.set_defaults(func=cmd_twins)
+
+
+def _sim_args(p):
+    p.add_argument("--simulator", choices=["dem", "analytic"], default="dem",
+                   help="dem: the DEM through Dask; analytic: the closed-form stand-in (tests)")
+    p.add_argument("--resolution", default="coarse")
+    p.add_argument("--cache", default="results/gap/cache", help="folder of the DEM runs (reused between calls)")
+    p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+
+
+def make_simulator(args, rock):
+    from .simulators import AnalyticSimulator, DEMSimulator
+    if args.simulator == "analytic":
+        return AnalyticSimulator(), None
+    from dask.distributed import Client, LocalCluster
+    if args.scheduler:
+        client, cluster = Client(args.scheduler), None
+    else:
+        import os
+        cluster = LocalCluster(n_workers=args.workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    sim = DEMSimulator(rock, resolution=args.resolution, cache_dir=args.cache, client=client,
+                       progress=lambda m: print(m, file=sys.stderr))
+
+    def close():
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return sim, close
+
+
+def cmd_effects(args):
+    from . import effects
+    if args.json:
+        print(json.dumps(effects.describe(), indent=1))
+        return 0
+    for e in effects.describe():
+        flag = "" if e["candidate"] else "  [not a candidate: synthetic data only]"
+        print(f"{e['name']}{flag}\n  {e['description']}")
+        for p in e["parameters"]:
+            print(f"  - {p['name']} [{p['unit']}]: off {p['off']}, strength 0.5 -> {p['at_strength_0.5']:.4g}, "
+                  f"strength 1 -> {p['at_strength_1']}; {p['help']}")
+    return 0
+
+
+def cmd_synth(args):
+    from . import effects, synth
+    eff = effects.parse(args.effect)
+    synth.parse_tests(args.tests)  # validate before starting a cluster
+    sim, close = make_simulator(args, args.rock)
+    try:
+        rows = synth.synthesize(sim, args.rock, args.tests, eff, args.seed)
+    finally:
+        if close:
+            close()
+    synth.write_csv(args.out, rows)
+    print(f"wrote {len(rows)} rows to {args.out}")
+    return 0
+
+
+def lab_path(text):
+    if text == "thesis":
+        return pathlib.Path(__file__).resolve().parents[1] / "labdata" / "thesis_lab_data.csv"
+    return pathlib.Path(text)
+
+
+def cmd_diagnose(args):
+    from ..params import ParameterError
+    from . import data, effects, report
+    from .diagnose import diagnose
+    path = lab_path(args.lab)
+    rows, skipped = data.load_rows(path, args.rock)
+    rocks_in = sorted({r["rock"] for r in rows})
+    if len(rocks_in) > 1:
+        raise ParameterError(f"--lab {args.lab}: rows of several rocks {rocks_in}; choose one with --rock")
+    rock = rocks_in[0]
+    if args.use:
+        rows = data.select(rows, args.use)
+    cal, held = data.split(rows, args.withhold)
+    cands = None
+    if args.candidates:
+        cands = [c.strip() for c in args.candidates.split(",") if c.strip()]
+        bad = [c for c in cands if c not in effects.EFFECTS]
+        if bad:
+            raise ParameterError(f"--candidates: unknown effect(s) {bad}; valid: {', '.join(effects.candidates())}")
+    knobs = [k.strip() for k in args.knobs.split(",")] if args.knobs else None
+    sim, close = make_simulator(args, rock)
+    out = pathlib.Path(args.out)
+    try:
+        res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
+                       verify_seeds=args.verify_seeds, progress=lambda m: print(m, file=sys.stderr))
+    finally:
+        if close:
+            close()
+    res.update(lab=str(path), rock=rock, skipped_rows=len(skipped))
+    report.write(out, res)
+    print(json.dumps({k: res[k] for k in ("verdict", "gap_kind", "gap_before", "gap_after", "withheld_shrinkage")},
+                     indent=1, default=str))
+    print(f"report: {out / 'report.md'}")
+    return 0
+
+
+def cmd_twins(args):
+    from . import twins
+    sim, close = make_simulator(args, "kirchberg")
+    try:
+        twins.run(sim, args.out, verify_seeds=args.verify_seeds,
+                  only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
+                  command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
+    finally:
+        if close:
+            close()
+    print(f"wrote {args.out}")
+    return 0

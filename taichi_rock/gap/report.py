@@ -1,0 +1,121 @@
+"""diagnosis.json + report.md (+ plots from ``viz.gap_plots``) of a gap diagnosis."""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+
+from ..io import atomic_write_text
+from . import effects as fx
+from .data import DEFAULT_COV
+
+
+def _f(x, d=2):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    return f"{x:.{d}f}"
+
+
+def write(out, res: dict) -> None:
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "diagnosis.json", json.dumps(res, indent=1, default=_jsonable))
+    figs = []
+    try:
+        from viz import gap_plots
+        figs.append(gap_plots.residual_map(res, out / "residual_map.png"))
+        figs.append(gap_plots.candidate_scores(res, out / "candidates.png"))
+    except ImportError:  # plotting is optional for the report text
+        pass
+    atomic_write_text(out / "report.md", markdown(res, [pathlib.Path(f).name for f in figs]))
+
+
+def _jsonable(x):
+    if hasattr(x, "tolist"):
+        return x.tolist()
+    return str(x)
+
+
+VERDICT_TEXT = {
+    "no significant gap": "the calibrated baseline model fits the calibration rows within their noise: there is no "
+                          "gap to explain on these rows",
+    "unexplained": "there is a gap, but no candidate effect explains the calibration rows better than the baseline "
+                   "and the placebo control do: its cause is not in the candidate list (or the data cannot tell)",
+    "ambiguous": "there is a gap, and more than one candidate explains it about equally well (Delta AIC < 2): the "
+                 "data cannot tell them apart",
+    "explained": "there is a gap, and one candidate effect explains it clearly better than the others and the placebo",
+}
+
+
+def markdown(r: dict, figs=()) -> str:
+    ga, gb = r["gap_after"], r["gap_before"]
+    L = [f"# Sim-to-real gap diagnosis: {r.get('rock', '')}", "",
+         f"Lab data: `{r.get('lab', '')}`; withheld rows: `{r['withheld_selector']}` "
+         f"({len(r['withheld_rows'])} rows, scored once: {r['withheld_log']}); {len(r['calibration_rows'])} "
+         f"calibration rows. Simulator: {r['simulator']}, {r['runs']} runs, {r['wall_s']:.0f} s wall "
+         f"(predicted up front: {r['predicted_design_wall_s']:.0f} s for the design runs).", "",
+         "## Verdict", "", f"**{r['verdict']}**: {VERDICT_TEXT[r['verdict']]}.", ""]
+    if r["verdict"] != "no significant gap" or True:
+        L += [f"Kind of gap on the calibration rows: **{r['gap_kind']}** (preset: chi^2 p = "
+              f"{r['baseline']['preset_p_value']:.3g}; after calibrating the knobs: chi^2 = {r['baseline']['chi2']:.2f} "
+              f"on {r['baseline']['dof']} dof, p = {r['baseline']['p_value']:.3g}; 'structural' = no knob setting fits "
+              "within the noise, 'parametric' = calibration removes it).", ""]
+    L += ["## How far it shrinks", "",
+          "Gap = RMS of the standardised residuals z (1.0 = the noise floor: a correct model with the stated noise).",
+          "", "| | calibration rows | withheld rows |", "|---|---|---|",
+          f"| baseline (effects off, calibrated) | {_f(gb['calibration'])} | {_f(gb['withheld'])} |",
+          f"| with **{ga['effect']}** (refitted on calibration rows) | {_f(ga['calibration'])} | {_f(ga['withheld'])} |"]
+    if "verified" in ga:
+        vb, va = gb["verified"], ga["verified"]
+        L += [f"| baseline, real runs (mean +- sd over {vb['withheld']['n']} seeds) | {_f(vb['calibration']['mean'])} "
+              f"+- {_f(vb['calibration']['sd'])} | {_f(vb['withheld']['mean'])} +- {_f(vb['withheld']['sd'])} |",
+              f"| with {ga['effect']}, real runs | {_f(va['calibration']['mean'])} +- {_f(va['calibration']['sd'])} | "
+              f"{_f(va['withheld']['mean'])} +- {_f(va['withheld']['sd'])} |"]
+    sh = r.get("withheld_shrinkage")
+    L += ["", f"Withheld gap reduced by {_f(100 * sh, 0) if sh is not None else '-'} % "
+          f"({'real runs' if 'verified' in ga else 'emulated'}). Emulator check (RMS error of ln y at the refitted "
+          f"points, real vs emulated): {r['emulator_check'] or 'not run (no verification runs)'}.", ""]
+    L += ["## Which effect", "",
+          "Every candidate refitted with the knobs on the calibration rows only. Score: AIC = chi^2 + 2k (lower is "
+          "better); CV: mean z^2 of leave-one-out predictions of the calibration rows. Withheld gap: the refitted "
+          "candidate on the withheld rows (emulated), for every candidate, not only the winner.", "",
+          "| rank | effect | Delta AIC vs baseline | chi^2 | CV | strength | withheld gap |", "|---|---|---|---|---|---|---|",
+          f"| - | baseline | 0 | {_f(r['baseline']['chi2'])} | {_f(r['baseline']['cv_mean_z2'])} | - | "
+          f"{_f(gb['withheld'])} |"]
+    for k, c in enumerate(r["ranking"], 1):
+        L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {_f(c['chi2'])} | {_f(c['cv_mean_z2'])} | "
+                 f"{c['strength']:.2f} | {_f(c['withheld_gap'])} |")
+    L += ["", "## Where it lies", "",
+          "Standardised residuals z per row (positive: the simulation is above the lab):", "",
+          "| row | lab | z at preset | z calibrated baseline | z with the chosen effect |", "|---|---|---|---|---|"]
+    lab = r["lab_values"]
+    for i, z in r["residuals"]["calibration"].items():
+        L.append(f"| {i} | {lab[i]:.4g} | {_f(z['preset'])} | {_f(z['baseline'])} | {_f(z['after'])} |")
+    for i, z in r["residuals"]["withheld"].items():
+        L.append(f"| {i} (withheld) | {lab[i]:.4g} | - | {_f(z['baseline'])} | {_f(z['after'])} |")
+    L += ["", "## Signatures", "",
+          "Change of each simulated value (%) when the effect is switched on at strength 1 at the preset knobs "
+          "(seed-0 runs against the seed-0 baseline):", ""]
+    sig = r["signatures"]
+    names = list(sig)
+    L += ["| row | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for i in next(iter(sig.values())):
+        L.append(f"| {i} | " + " | ".join(f"{100 * (math.exp(sig[e][i]) - 1):+.1f}" for e in names) + " |")
+    L += ["", "## Candidate effects", ""]
+    for n in names:
+        e = fx.EFFECTS[n]
+        L.append(f"- **{n}**: {e.description} Parameters: " +
+                 ", ".join(f"{p.name} {p.at(0)} (off) .. {p.at(1):g} {p.unit}" for p in e.parameters) + ".")
+    nf = r["noise_floor"]
+    L += ["", "## Noise floor", "",
+          f"Simulated spread over {r['plan']['noise_seeds']} seeds at fixed parameters and lab scatter (sd of ln "
+          f"value); combined RMS over the calibration rows {100 * nf['relative_rms']:.1f} %. Rows without a stated "
+          f"scatter use the assumed relative sd {DEFAULT_COV} (lifetimes: in ln units).", "",
+          "| row | simulated sd (ln) | lab sd (ln) |", "|---|---|---|"]
+    for i, s in nf["sim_sd_ln"].items():
+        L.append(f"| {i} | {s:.3f} | {nf['lab_sd_ln'].get(i, float('nan')):.3f} |")
+    L += ["", "## Plan and run log", "", f"Plan: `{json.dumps(r['plan'])}`.", "",
+          f"Runs: {json.dumps(r['run_log'])}", ""]
+    for f in figs:
+        L += [f"![{f}]({f})", ""]
+    return "\n".join(L) + "\n"

@@ -1,0 +1,92 @@
+"""Synthetic "lab" data for twin experiments (``taichi-rock gap synth``): the simulator with
+one effect switched on at a given strength, on a specimen realisation the diagnosis never
+uses (seed 1000 + seed), plus lab-like noise (relative sd ``data.DEFAULT_COV`` per
+observable, drawn from a generator seeded by ``seed``). The rows are written in the
+lab-table schema, so ``gap diagnose`` reads them like real data and is not told the effect.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import re
+
+import numpy as np
+
+from ..io import atomic_write_text
+from ..labtable import COLUMNS
+from ..params import ParameterError
+from .data import DEFAULT_COV, row_id
+from .simulators import point
+
+STANDARD = "ucs,brazilian,cstbd:theta=0,triaxial:s3=10/20/30MPa"
+OBSERVED = {"ucs": ("peak_axial_stress", "youngs_modulus", "poisson_ratio", "strain_at_peak"),
+            "triaxial": ("peak_axial_stress", "youngs_modulus", "poisson_ratio", "volumetric_reversal_stress"),
+            "brazilian": ("tensile_strength",), "cstbd": ("K_Ic",), "creep-ucs": ("lifetime",),
+            "creep-cstbd": ("lifetime",)}
+UNITS = {"lifetime": "s", "poisson_ratio": "dimensionless", "strain_at_peak": "dimensionless", "K_Ic": "Pa*m^0.5"}
+SCALE = {"mpa": 1e6, "gpa": 1e9, "kpa": 1e3, "pa": 1.0, "deg": 1.0, "": 1.0}
+KEYS = {"s3": "s3_pa", "theta": "theta_deg", "lr": "load_ratio", "load_ratio": "load_ratio"}
+
+
+def parse_tests(spec: str) -> list:
+    """``ucs,cstbd:theta=0,triaxial:s3=10/20/30MPa`` -> condition rows (no values)."""
+    spec = STANDARD if spec.strip() == "standard" else spec
+    rows = []
+    for item in [t.strip() for t in spec.split(",") if t.strip()]:
+        test, _, cond = item.partition(":")
+        test = test.strip()
+        if test not in OBSERVED:
+            raise ParameterError(f"--tests: test {test!r} unknown; valid: {', '.join(OBSERVED)} (or 'standard')")
+        key, values = None, [None]
+        if cond:
+            m = re.fullmatch(r"\s*([a-z_0-9]+)\s*=\s*([-+0-9.eE/]+)\s*([A-Za-z]*)\s*", cond)
+            if not m or m.group(1) not in KEYS:
+                raise ParameterError(f"--tests {item!r}: condition must be KEY=V1/V2/...UNIT with KEY in "
+                                     f"{sorted(KEYS)}")
+            key = KEYS[m.group(1)]
+            unit = m.group(3).lower()
+            if unit not in SCALE:
+                raise ParameterError(f"--tests {item!r}: unknown unit {m.group(3)!r}; valid: MPa, GPa, kPa, Pa, deg")
+            try:
+                values = [float(v) * SCALE[unit] for v in m.group(2).split("/")]
+            except ValueError:
+                raise ParameterError(f"--tests {item!r}: {m.group(2)!r} is not a /-list of numbers") from None
+        if test == "triaxial" and key != "s3_pa":
+            raise ParameterError(f"--tests {item!r}: triaxial needs s3=..., e.g. triaxial:s3=10/20/30MPa")
+        if test.startswith("creep") and key != "load_ratio":
+            raise ParameterError(f"--tests {item!r}: creep tests need lr=..., e.g. creep-ucs:lr=0.8/0.85/0.9")
+        for v in values:
+            for obs in OBSERVED[test]:
+                r = {c: None for c in COLUMNS}
+                r.update(test=test, observable=obs, censored=False, s3_pa=0.0 if test in ("ucs", "triaxial") else None)
+                if key:
+                    r[key] = v
+                r["id"] = row_id(r)
+                rows.append(r)
+    return rows
+
+
+def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=None) -> list:
+    """Rows with values: the simulator at ``effects`` on realisation 1000 + seed, times lab noise."""
+    rows = parse_tests(tests)
+    vals = sim.observe([point(factors=factors, effects=effects, seed=1000 + int(seed))], rows)[0]
+    rng = np.random.default_rng([int(seed), 7])
+    tag = ",".join(f"{k}={v:g}" for k, v in sorted(effects.items())) or "none"
+    out = []
+    for r in rows:
+        cov = DEFAULT_COV.get(r["observable"], 0.1)
+        v = vals[r["id"]] * float(np.exp(cov * rng.standard_normal()))
+        out.append(dict(r, rock=rock, value=v, unit=UNITS.get(r["observable"], "Pa"),
+                        scatter=None if r["observable"] == "lifetime" else cov * v,
+                        source=f"synthetic: gap synth seed {seed}", note=f"hidden effect {tag} (not read by gap diagnose)"))
+    return out
+
+
+def write_csv(path, rows):
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(COLUMNS), extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({c: ("" if r.get(c) is None else ("true" if r[c] is True else "false" if r[c] is False else r[c]))
+                    for c in COLUMNS})
+    atomic_write_text(path, buf.getvalue())

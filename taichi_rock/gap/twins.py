@@ -1,0 +1,122 @@
+"""Twin experiments: synthetic lab data with a known hidden effect (or none, or one outside
+the candidate list), diagnosed without being told; one table of all trials.
+
+``taichi-rock gap twins --out docs/gap_twins.md`` (DEM, coarse; ``--simulator analytic`` for
+the closed-form stand-in). The withheld rows of each trial are the regime where its hidden
+effect shows most. Criteria (issue #9): the hidden effect ranked first in >= 80 % of the
+effect trials; the withheld gap reduced by >= 70 % and to <= 1.5 x the noise floor with the
+right effect; "no significant gap" in >= 4 of 5 controls; "unexplained" or "ambiguous" when
+the hidden effect is not a candidate.
+"""
+from __future__ import annotations
+
+import json
+import pathlib
+import time
+
+from ..io import atomic_write_text
+from . import data, synth
+from .diagnose import Plan, diagnose
+
+HIGH_S3 = "test=triaxial,s3>=20MPa"
+# (name, hidden effects, withheld selector, synthetic-lab seed)
+TRIALS = [
+    *[(f"platen_friction@{s}", {"platen_friction": s}, HIGH_S3, 1 + k) for k, s in enumerate((0.5, 1.0))],
+    *[(f"friction_softening@{s}", {"friction_softening": s}, HIGH_S3, 3 + k) for k, s in enumerate((0.5, 1.0))],
+    *[(f"open_microcracks@{s}", {"open_microcracks": s}, "test=ucs", 5 + k) for k, s in enumerate((0.5, 1.0))],
+    *[(f"strength_heterogeneity@{s}", {"strength_heterogeneity": s}, "test=cstbd", 7 + k)
+      for k, s in enumerate((0.5, 1.0))],
+    *[(f"out_of_plane@{s}", {"out_of_plane": s}, HIGH_S3, 9 + k) for k, s in enumerate((0.5, 1.0))],
+    *[(f"control-{k}", {}, HIGH_S3, 11 + k) for k in range(5)],
+    *[(f"unlisted:loading_rate@{s}", {"loading_rate": s}, HIGH_S3, 16 + k) for k, s in enumerate((0.5, 1.0))],
+]
+
+
+def _kind(name):
+    return "control" if name.startswith("control") else "unlisted" if name.startswith("unlisted") else "effect"
+
+
+def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", progress=print) -> list:
+    t0 = time.time()
+    trials = [t for t in TRIALS if only is None or t[0] in only]
+    cond_rows = synth.parse_tests(tests)
+    # warm the simulator's cache in two big batches (every run side by side): the design of the
+    # diagnosis (the same for every trial: it depends on knobs and candidates only) and the synthetic labs
+    from . import effects as fx
+    plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None)
+    sim.observe([p for _, _, p in plan.design_points(0.15)], cond_rows)
+    from .simulators import point
+    sim.observe([point(effects=e, seed=1000 + s) for _, e, _, s in trials], cond_rows)
+    results = []
+    folder = pathlib.Path(out).with_suffix("")
+    for name, eff, withhold, seed in trials:
+        rows = synth.synthesize(sim, rock, tests, eff, seed)
+        for r in rows:  # as gap diagnose reads them from a CSV: no hidden-effect note
+            r["note"] = ""
+        cal, held = data.split([dict(r) for r in rows], withhold)
+        res = diagnose(sim, cal, held, verify_seeds=verify_seeds, progress=lambda m: None)
+        hidden = next(iter(eff), None)
+        top = res["ranking"][0]["effect"]
+        right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
+        row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
+               "verdict": res["verdict"], "top": top, "ranked_first": top == hidden,
+               "rank_of_hidden": None if right is None else 1 + [c["effect"] for c in res["ranking"]].index(hidden),
+               "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],
+               "gap_after_withheld": res["gap_after"]["withheld"], "chosen": res["gap_after"]["effect"],
+               "right_effect_withheld_gap": None if right is None else right["withheld_gap"],
+               "delta_aic_top": res["ranking"][0]["delta_aic_vs_baseline"], "p_baseline": res["baseline"]["p_value"]}
+        g0, g1 = row["gap_before_withheld"], row["right_effect_withheld_gap"]
+        row["right_effect_shrinkage"] = None if g1 is None or not g0 else 1 - g1 / g0
+        results.append(row)
+        progress(f"{name}: {res['verdict']}, top {top}, withheld gap {g0:.2f} -> "
+                 f"{'-' if g1 is None else f'{g1:.2f}'}")
+        folder.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_')}.json",
+                          json.dumps(res, indent=1, default=str))
+    atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0))
+    atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
+    return results
+
+
+def summary(results) -> dict:
+    eff = [r for r in results if r["kind"] == "effect"]
+    ctl = [r for r in results if r["kind"] == "control"]
+    unl = [r for r in results if r["kind"] == "unlisted"]
+    ok_shrink = [r for r in eff if r["right_effect_shrinkage"] is not None and r["right_effect_shrinkage"] >= 0.7
+                 and r["right_effect_withheld_gap"] <= 1.5]
+    return {"effect_trials": len(eff), "ranked_first": sum(r["ranked_first"] for r in eff),
+            "shrink_criterion_met": len(ok_shrink),
+            "controls": len(ctl), "controls_no_gap": sum(r["verdict"] == "no significant gap" for r in ctl),
+            "unlisted": len(unl), "unlisted_not_confident": sum(r["verdict"] in ("unexplained", "ambiguous", "no significant gap")
+                                                                for r in unl)}
+
+
+def table(results, simulator, command, wall) -> str:
+    s = summary(results)
+    L = ["# Gap diagnosis: twin experiments", "",
+         f"Generated by `{command or 'taichi-rock gap twins'}` ({simulator}, {wall:.0f} s wall). Synthetic lab data: "
+         "the simulator with the hidden effect on realisation 1000 + seed plus lab-like noise "
+         "(`taichi_rock.gap.synth`), tests ucs, brazilian, cstbd (theta 0), triaxial s3 = 10/20/30 MPa "
+         "(18 rows); `gap diagnose` is not told the effect. Gap = RMS of standardised residuals (noise floor 1.0).", "",
+         f"- hidden effect ranked first: **{s['ranked_first']} of {s['effect_trials']}** effect trials "
+         f"(criterion >= 80 %)",
+         f"- withheld gap reduced >= 70 % and to <= 1.5 x noise floor by the right effect: "
+         f"**{s['shrink_criterion_met']} of {s['effect_trials']}**",
+         f"- controls (no hidden effect) with verdict 'no significant gap': **{s['controls_no_gap']} of {s['controls']}** "
+         "(criterion >= 4 of 5)",
+         f"- hidden effect not in the candidate list, verdict not a confident wrong 'explained': "
+         f"**{s['unlisted_not_confident']} of {s['unlisted']}**", "",
+         "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
+         "before | after (chosen) | after (right effect) | shrinkage (right effect) |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+    def f(x):
+        return "-" if x is None else f"{x:.2f}"
+
+    def pct(x):
+        return "-" if x is None else f"{100 * x:.0f} %"
+    for r in results:
+        L.append(f"| {r['trial']} | `{r['withheld']}` | {r['verdict']} | {r['top']} | {r['rank_of_hidden'] or '-'} | "
+                 f"{r['delta_aic_top']:+.1f} | {f(r['gap_before_cal'])} | {f(r['gap_before_withheld'])} | "
+                 f"{f(r['gap_after_withheld'])} ({r['chosen']}) | {f(r['right_effect_withheld_gap'])} | "
+                 f"{pct(r['right_effect_shrinkage'])} |")
+    return "\n".join(L) + "\n"
