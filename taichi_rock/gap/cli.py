@@ -30,6 +30,7 @@ def add_parser(sub):
     d.add_argument("--candidates", default=None, help="comma list of effects to consider (default: all candidates)")
     d.add_argument("--noise-seeds", type=int, default=3)
     d.add_argument("--verify-seeds", type=int, default=2)
+    d.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
     d.add_argument("--out", required=True)
     _sim_args(d)
     d.set_defaults(func=cmd_diagnose)
@@ -37,6 +38,7 @@ def add_parser(sub):
     t.add_argument("--out", default="docs/gap_twins.md")
     t.add_argument("--verify-seeds", type=int, default=0)
     t.add_argument("--trials", default=None, help="comma list of trial names (default: all)")
+    t.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
     _sim_args(t)
     t.set_defaults(func=cmd_twins)
 
@@ -70,6 +72,17 @@ def make_simulator(args, rock):
         if cluster is not None:
             cluster.close()
     return sim, close
+
+
+def _strengths(text):
+    from ..params import ParameterError
+    try:
+        v = tuple(sorted(float(x) for x in text.split(",") if x.strip()))
+    except ValueError:
+        raise ParameterError(f"--strengths {text!r}: expected a comma list of numbers in (0, 1]") from None
+    if not v or v[0] <= 0 or v[-1] > 1:
+        raise ParameterError(f"--strengths {text!r}: every strength must lie in (0, 1]")
+    return v
 
 
 def cmd_effects(args):
@@ -131,7 +144,8 @@ def cmd_diagnose(args):
     out = pathlib.Path(args.out)
     try:
         res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
-                       verify_seeds=args.verify_seeds, progress=lambda m: print(m, file=sys.stderr))
+                       verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
+                       progress=lambda m: print(m, file=sys.stderr))
     finally:
         if close:
             close()
@@ -147,7 +161,7 @@ def cmd_twins(args):
     from . import twins
     sim, close = make_simulator(args, "kirchberg")
     try:
-        twins.run(sim, args.out, verify_seeds=args.verify_seeds,
+        twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

@@ -19,10 +19,13 @@ censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
 * **Score**: AIC = chi^2_min + 2 k (k = knobs + 1 per effect) on the calibration rows, and
   leave-one-out cross-validation (mean z^2 of each calibration row predicted by a fit
   without it) beside it. Ranking by AIC.
-* **Verdict**: "no significant gap" if the calibrated baseline's chi^2 is consistent with
-  the noise (p >= ``alpha``, chi^2 with n - k_base dof); else "unexplained" if the best
-  effect does not beat both the baseline and the placebo by Delta AIC >= 2; "ambiguous" if
-  the second-best non-placebo effect is within Delta AIC < 2 of the best; else "explained".
+* **Verdict**: the best real (non-placebo) effect is *significant* if the likelihood-ratio
+  test against the baseline (chi^2_base - chi^2_effect ~ chi^2(1)) gives p < ``alpha``
+  after a Bonferroni correction for the number of candidates. "explained": significant
+  and better than the placebo by Delta AIC >= 2, with no other real effect within Delta
+  AIC < 2 ("ambiguous" if there is one). "unexplained": the baseline's chi^2 shows a gap
+  (p < ``alpha``, n - k_base dof) or the best effect is significant but no better than the
+  placebo. Otherwise "no significant gap".
 """
 from __future__ import annotations
 
@@ -36,7 +39,8 @@ from . import effects as fx
 from .data import sigma_ln
 from .simulators import point
 
-BOUND = 2.5
+BOUND = 2.5  # |ln factor| of a knob: x/ 12 (the preset is a calibrated starting point)
+KNOB_BOUND = {"creep_rate": math.log(1e4)}  # a rate spans decades
 
 
 def default_knobs(rows):
@@ -44,6 +48,10 @@ def default_knobs(rows):
     obs = {r["observable"] for r in rows}
     tests = {r["test"] for r in rows}
     k = []
+    if "lifetime" in obs:  # creep: the law's rate and stress sensitivity; strengths cancel in the load ratio
+        k += ["creep_rate", "creep_sensitivity"]
+        if obs == {"lifetime"}:
+            return k
     if "youngs_modulus" in obs:
         k.append("stiffness")
     if "poisson_ratio" in obs:
@@ -117,6 +125,21 @@ class Emulator:
         return self.deltas[effect][-1]
 
 
+SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
+
+
+def pooled_sd(noise, observables):
+    """Simulated sd of ln y over seeds, pooled over the rows of one observable (e.g. the
+    triaxial peaks at every s3 share one relative spread): n_seeds - 1 dof per row."""
+    var = noise.var(axis=0, ddof=1)
+    obs = np.array(observables)
+    out = np.empty(len(obs))
+    for o in set(observables):
+        sel = obs == o
+        out[sel] = math.sqrt(float(np.mean(var[sel])))
+    return np.maximum(out, SD_FLOOR)
+
+
 def z_scores(ln_sim, ln_lab, sd, censored):
     z = (ln_sim - ln_lab) / sd
     return np.where(censored, np.minimum(z, 0.0), z)
@@ -129,8 +152,10 @@ def rms(z):
 class Fitter:
     """Least-squares fits of (theta, s) on a subset of rows through the emulator."""
 
-    def __init__(self, em: Emulator, rows, sd_lab):
+    def __init__(self, em: Emulator, rows, sd_lab, knobs=()):
         idx = {i: k for k, i in enumerate(em.ids)}
+        self.bound = np.array([KNOB_BOUND.get(k, BOUND) for k in knobs]) if len(knobs) else BOUND * np.ones(
+            em.J.shape[1])
         self.em = em
         self.sel = np.array([idx[r["id"]] for r in rows], int)
         self.lab = np.log([r["value"] for r in rows])
@@ -147,12 +172,12 @@ class Fitter:
         starts = [0.0] if effect is None else [0.15, 0.5, 0.9]
         for s0 in starts:
             if effect is None:
-                x0, lo, hi = np.zeros(nk), -BOUND * np.ones(nk), BOUND * np.ones(nk)
+                x0, lo, hi = np.zeros(nk), -self.bound, self.bound
                 res = optimize.least_squares(lambda x: self.z(x, keep=keep), x0, bounds=(lo, hi))
                 theta, s = res.x, 0.0
             else:
                 x0 = np.append(np.zeros(nk), s0)
-                lo, hi = np.append(-BOUND * np.ones(nk), 0.0), np.append(BOUND * np.ones(nk), 1.0)
+                lo, hi = np.append(-self.bound, 0.0), np.append(self.bound, 1.0)
                 res = optimize.least_squares(lambda x: self.z(x[:nk], effect, x[nk], keep=keep), x0, bounds=(lo, hi),
                                              diff_step=1e-4)
                 theta, s = res.x[:nk], float(res.x[nk])
@@ -186,10 +211,10 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                   for r in all_rows})
     plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds)
     pts = plan.design_points(h)
-    predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows)
+    predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows, extra_points=2 * plan.verify_seeds)
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
-             f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}); predicted design wall "
-             f"{predicted:.0f} s")
+             f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
+             f"are reused); predicted wall time {predicted:.0f} s")
     if not plan.fits:
         raise ValueError(f"budget {budget} runs is too small: the smallest plan needs {plan.runs} "
                          f"({n_cond} runs per parameter set)")
@@ -202,13 +227,13 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         else:
             Y[(kind, what)] = y
     noise = np.array(noise)
-    ybar, sd_sim = noise.mean(axis=0), noise.std(axis=0, ddof=1)
+    ybar, sd_sim = noise.mean(axis=0), pooled_sd(noise, [r["observable"] for r in all_rows])
     y0 = noise[0]
     J = np.column_stack([(Y[("knob", k)] - y0) / h for k in knobs]) if knobs else np.zeros((len(ids), 0))
     deltas = {e: [Y[("effect", (e, s))] - y0 for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths)
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
-    fit = Fitter(em, cal_rows, sd_lab_cal)
+    fit = Fitter(em, cal_rows, sd_lab_cal, knobs)
     n, kb = len(cal_rows), len(knobs)
     # where the gap lies: at the preset and after calibrating the baseline
     z_preset = fit.z(np.zeros(kb))
@@ -230,15 +255,18 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     best = cand[0]
     placebo = next((c for c in cand if c["effect"] == "placebo"), None)
     real = [c for c in cand if c["effect"] != "placebo"]
-    if p_base >= alpha:
-        verdict = "no significant gap"
-    elif best["effect"] == "placebo" or best["aic"] > base_aic - 2 or (placebo and best["aic"] > placebo["aic"] - 2):
+    # likelihood-ratio test of the best real effect against the baseline (1 extra parameter),
+    # Bonferroni-corrected for the number of candidates tried
+    r1 = real[0] if real else None
+    p_effect = float(stats.chi2.sf(max(chi2_b - r1["chi2"], 0.0), 1)) * len(candidates) if r1 else 1.0
+    beats_placebo = r1 is not None and (placebo is None or r1["aic"] <= placebo["aic"] - 2)
+    if r1 is not None and p_effect < alpha and beats_placebo:
+        verdict = "ambiguous" if len(real) > 1 and real[1]["aic"] - r1["aic"] < 2 else "explained"
+    elif p_base < alpha or (r1 is not None and p_effect < alpha):
         verdict = "unexplained"
-    elif len(real) > 1 and real[1]["aic"] - real[0]["aic"] < 2:
-        verdict = "ambiguous"
     else:
-        verdict = "explained"
-    chosen = real[0] if real else None
+        verdict = "no significant gap"
+    chosen = r1
     progress(f"  baseline chi2 {chi2_b:.2f} (p {p_base:.3g}, {kind}); best {best['effect']} (dAIC vs baseline "
              f"{best['aic'] - base_aic:+.2f}); verdict {verdict}")
     # verification runs: baseline fit and the chosen effect's fit, real simulator, several seeds
@@ -293,6 +321,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "ranking": [{"effect": c["effect"], "score": c["aic"], "delta_aic_vs_baseline": c["aic"] - base_aic,
                      "chi2": c["chi2"], "cv_mean_z2": c["cv"], "strength": c["strength"],
                      "factors": _factors(knobs, c["theta"]), "withheld_gap": rms(wz[c["effect"]])} for c in cand],
+        "best_effect_p_value": min(p_effect, 1.0),
         "baseline": {"aic": base_aic, "chi2": chi2_b, "dof": dof, "p_value": p_base, "cv_mean_z2": base_cv,
                      "factors": _factors(knobs, th_b), "preset_p_value": preset_p},
         "gap_before": gap_before, "gap_after": gap_after, "withheld_shrinkage": shrink,
@@ -311,7 +340,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "signatures": {e: {i: float(d) for i, d in zip(ids, em.signature(e))} for e in candidates},
         "knob_jacobian": {k: {i: float(d) for i, d in zip(ids, J[:, j])} for j, k in enumerate(knobs)},
         "emulator_check": _emulator_check(em, verified, th_b, chosen, ids),
-        "plan": plan.as_dict(), "predicted_design_wall_s": predicted,
+        "plan": plan.as_dict(), "predicted_wall_s": predicted,
         "withheld_selector": withheld.selector, "withheld_log": withheld.log,
         "calibration_rows": [r["id"] for r in cal_rows], "withheld_rows": wid,
         "lab_values": {r["id"]: r["value"] for r in cal_rows} | dict(zip(wid, wvals)),

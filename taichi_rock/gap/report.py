@@ -53,7 +53,7 @@ def markdown(r: dict, figs=()) -> str:
          f"Lab data: `{r.get('lab', '')}`; withheld rows: `{r['withheld_selector']}` "
          f"({len(r['withheld_rows'])} rows, scored once: {r['withheld_log']}); {len(r['calibration_rows'])} "
          f"calibration rows. Simulator: {r['simulator']}, {r['runs']} runs, {r['wall_s']:.0f} s wall "
-         f"(predicted up front: {r['predicted_design_wall_s']:.0f} s for the design runs).", "",
+         f"(predicted up front: {r['predicted_wall_s']:.0f} s).", "",
          "## Verdict", "", f"**{r['verdict']}**: {VERDICT_TEXT[r['verdict']]}.", ""]
     if r["verdict"] != "no significant gap" or True:
         L += [f"Kind of gap on the calibration rows: **{r['gap_kind']}** (preset: chi^2 p = "

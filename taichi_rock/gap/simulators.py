@@ -23,6 +23,10 @@ from ..params import ParameterError
 from . import effects as fx
 from .data import OBSERVABLES, condition_key
 
+# calibration knobs: the preset factors of ``calibrate`` and two of the creep law (factors on
+# beta_1 (rate) and beta_2 (stress sensitivity) of the rock's Hillig-Charles set)
+KNOBS = (*calibrate.KNOBS, "creep_rate", "creep_sensitivity")
+
 # mean wall time (s) of one coarse run on this machine, one core (measured; used for the
 # up-front wall-time prediction until the cache has timings of its own)
 RUN_WALL_S = {"ucs": 20.0, "triaxial": 30.0, "brazilian": 8.0, "cstbd": 25.0, "creep-ucs": 90.0,
@@ -51,7 +55,7 @@ class DEMSimulator:
         self.rock = path.stem
         self.resolution = resolution
         self.cache = pathlib.Path(cache_dir)
-        self.knobs = tuple(knobs or calibrate.KNOBS)
+        self.knobs = tuple(knobs or KNOBS)
         self.client, self.scheduler, self.n_workers = client, scheduler, n_workers
         self.progress = progress
         self.n_runs = 0
@@ -59,7 +63,7 @@ class DEMSimulator:
 
     # -------------------------------------------------------- specs
     def _preset(self, factors):
-        f = {k: float(factors.get(k, 1.0)) for k in calibrate.KNOBS}
+        f = {k: float(factors.get(k, 1.0)) for k in calibrate.KNOBS}  # creep knobs act through the law
         p = self.cache / "presets" / f"{self.rock}__{_digest(f)}.toml"
         if not p.exists():
             d = calibrate.scaled_preset(self.base_dict, f)
@@ -67,7 +71,23 @@ class DEMSimulator:
             io.atomic_write_text(p, rocks.dumps(d))
         return p
 
-    def test_options(self, cond, observable):
+    def creep_options(self, factors):
+        """The creep knobs as a law override of the rock's automatic creep set (HC-1 / creep-hc)."""
+        fr, fs = float(factors.get("creep_rate", 1.0)), float(factors.get("creep_sensitivity", 1.0))
+        if fr == 1.0 and fs == 1.0:
+            return {}
+        from scenarios.creep import AUTO_LAWS
+        subs = self.base_dict.get("subcritical", {})
+        name = next((n for n in AUTO_LAWS if n in subs), None)
+        if name is None or subs[name].get("law") != "hillig-charles":
+            raise ParameterError(f"creep knobs need a Hillig-Charles set {AUTO_LAWS} in rock {self.rock!r}")
+        d = subs[name]
+        o = {"beta_1t_pa_per_s": d["beta_1t_pa_per_s"] * fr, "beta_1s_pa_per_s": d["beta_1s_pa_per_s"] * fr,
+             "beta_2t_per_pa": d["beta_2t_per_pa"] * fs, "beta_2s_per_pa": d["beta_2s_per_pa"] * fs}
+        return {"law": name, "law_overrides": ",".join(f"{k}={v:.12g}" for k, v in o.items())}
+
+    def test_options(self, cond, observable, factors=None):
+        factors = factors or {}
         test, s3, lr, theta = cond
         geo = calibrate.GEOMETRY.get(self.rock, {})
         if test == "ucs":
@@ -84,7 +104,7 @@ class DEMSimulator:
                 o["theta_deg"] = float(theta or 0.0)
             return "cstbd", o
         if test in ("creep-ucs", "creep-cstbd"):
-            return test, {"load_ratio": float(lr)}
+            return test, {"load_ratio": float(lr), **self.creep_options(factors)}
         raise ParameterError(f"test {test!r}: the DEM simulator runs ucs, triaxial, brazilian, cstbd, creep-ucs, "
                              "creep-cstbd")
 
@@ -93,23 +113,38 @@ class DEMSimulator:
         preset = self._preset(point["factors"])
         runs = {}
         for r in rows:
-            scen, opts = self.test_options(condition_key(r), r["observable"])
+            scen, opts = self.test_options(condition_key(r), r["observable"], point["factors"])
             eff = {k: v for k, v in point["effects"].items() if v}
             name = f"{scen}_{_digest([preset.name, scen, opts, eff, point['seed'], str(self.resolution)])}"
             runs.setdefault(name, RunSpec(scen, rock=str(preset), seed=int(point["seed"]), resolution=self.resolution,
                                           options=opts, name=name, effects=eff))
         return runs
 
-    def predict_wall_s(self, points, rows, workers=None):
+    def run_wall_s(self) -> dict:
+        """Mean wall time per scenario of the runs in the cache (the defaults where none)."""
+        seen = {}
+        for f in (self.cache / "runs").glob("*/summary.json"):
+            try:
+                s = json.loads(f.read_text())
+                seen.setdefault(s["scenario"], []).append(float(s["wall_time_s"]))
+            except (ValueError, KeyError, OSError):
+                continue
+        return {**RUN_WALL_S, **{k: float(np.mean(v)) for k, v in seen.items()}}
+
+    def predict_wall_s(self, points, rows, workers=None, extra_points=0):
+        """Wall time of the runs not yet in the cache, plus ``extra_points`` parameter sets
+        whose runs are not known yet (verification), spread over the workers."""
         import os
         n = workers or self.n_workers or os.cpu_count() or 1
         done = self.cache / "runs"
+        per = self.run_wall_s()
         total = 0.0
         for p in points:
             for name, s in self._specs(p, rows).items():
                 if not (done / name / "summary.json").exists():
-                    total += RUN_WALL_S.get(s.scenario, 30.0)
-        return total / n
+                    total += per.get(s.scenario, 30.0)
+        one = sum(per.get(s.scenario, 30.0) for s in self._specs(points[0], rows).values()) if points else 0.0
+        return (total + extra_points * one) / n
 
     def observe(self, points, rows):
         from ..sweep import run_sweep
@@ -128,7 +163,7 @@ class DEMSimulator:
         for p, specs in zip(points, per_point):
             vals = {}
             for r in rows:
-                scen, opts = self.test_options(condition_key(r), r["observable"])
+                scen, opts = self.test_options(condition_key(r), r["observable"], p["factors"])
                 name = next(n for n, s in specs.items() if s.scenario == scen and s.options == opts)
                 row = by[name]
                 if row.get("status") == "failed":
@@ -144,22 +179,50 @@ class DEMSimulator:
 
 class AnalyticSimulator:
     """Closed-form stand-in with the DEM simulator's interface (fast unit tests of the
-    diagnosis). Macro-properties of a Kirchberg-like granite as smooth functions of the
-    knob factors and the effect strengths, each effect with a signature of the kind the
-    DEM shows (platen friction raises confined peaks, friction softening bends the
-    envelope, open microcracks lower E and raise nu at low confinement, heterogeneity
-    lowers the tensile values, out-of-plane lowers nu, environment shortens lifetimes,
-    placebo adds a realisation-like perturbation), plus seed noise of a few per cent."""
+    diagnosis): ln y = ln y_base(observable, s3) + sum_k a_k ln f_k + sum_e s_e^p sig_e(observable, s3)
+    + seed noise, with knob exponents a_k and effect log-signatures sig_e (interpolated in s3)
+    of the size and pattern the coarse Kirchberg DEM shows (e.g. platen friction raises the
+    peaks and, more, Poisson's ratio, more so in the triaxial tests; open microcracks lower
+    the UCS and E and raise nu at low confinement; friction softening lowers the confined
+    peaks more than the UCS). Lifetimes: ln t = ln t0 - 45 f_sens (LR - 0.85) - ln f_rate -
+    ln(velocity factor)."""
 
-    BASE = {"peak_axial_stress": 200e6, "youngs_modulus": 57e9, "poisson_ratio": 0.22, "strain_at_peak": 4.5e-3,
-            "volumetric_reversal_stress": 170e6, "tensile_strength": 13e6, "K_Ic": 1.2e6, "K_IIc": 2.0e6,
-            "lifetime": 1e4}
-    SEED_COV = {"peak_axial_stress": 0.03, "youngs_modulus": 0.01, "poisson_ratio": 0.02, "strain_at_peak": 0.03,
-                "volumetric_reversal_stress": 0.04, "tensile_strength": 0.05, "K_Ic": 0.05, "K_IIc": 0.05,
+    S3 = (0.0, 10e6, 20e6, 30e6)
+    BASE = {"peak_axial_stress": (200e6, 520e6, 800e6, 950e6), "youngs_modulus": (57e9,) * 4,
+            "poisson_ratio": (0.22,) * 4, "strain_at_peak": (5e-3, 1.2e-2, 1.6e-2, 2.0e-2),
+            "volumetric_reversal_stress": (170e6, 450e6, 700e6, 850e6), "tensile_strength": (13e6,) * 4,
+            "K_Ic": (3.0e6,) * 4, "K_IIc": (2.8e6,) * 4, "lifetime": (1e4,) * 4}
+    # d ln y / d ln f_knob
+    KNOB = {"peak_axial_stress": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35},
+            "volumetric_reversal_stress": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35},
+            "youngs_modulus": {"stiffness": 1.0, "shear_ratio": 0.15},
+            "poisson_ratio": {"shear_ratio": -0.6},
+            "strain_at_peak": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35, "stiffness": -1.0},
+            "tensile_strength": {"tensile": 1.0}, "K_Ic": {"tensile": 0.9, "cohesion": 0.1},
+            "K_IIc": {"cohesion": 0.7, "tensile": 0.3}, "lifetime": {"creep_rate": -1.0}}
+    # log-signature at strength 1 per observable at s3 = 0, 10, 20, 30 MPa; exponent p of the strength
+    SIG = {
+        "platen_friction": ({"peak_axial_stress": (0.45, 0.25, 0.22, 0.2), "poisson_ratio": (0.55, 0.9, 1.0, 1.0),
+                             "youngs_modulus": (-0.06,) * 4, "volumetric_reversal_stress": (0.4, 0.25, 0.2, 0.2)}, 1.3),
+        "friction_softening": ({"peak_axial_stress": (-0.15, -0.3, -0.45, -0.6),
+                                "volumetric_reversal_stress": (-0.15, -0.3, -0.45, -0.6),
+                                "strain_at_peak": (-0.1, -0.25, -0.4, -0.5)}, 1.0),
+        "open_microcracks": ({"peak_axial_stress": (-0.5, -0.35, -0.3, -0.3), "youngs_modulus": (-0.2, -0.05, 0, 0),
+                              "poisson_ratio": (0.3, 0.12, 0.05, 0.0), "tensile_strength": (-0.2,) * 4,
+                              "K_Ic": (-0.15,) * 4}, 1.0),
+        "strength_heterogeneity": ({"peak_axial_stress": (-0.05, -0.08, -0.1, -0.1), "tensile_strength": (0.17,) * 4,
+                                    "K_Ic": (-0.35,) * 4}, 1.0),
+        "out_of_plane": ({"poisson_ratio": (-0.2, 0.1, 0.25, 0.32), "youngs_modulus": (-0.035, -0.05, -0.06, -0.065),
+                          "peak_axial_stress": (-0.04, 0.05, 0.1, 0.13)}, 1.0),
+        "loading_rate": ({"peak_axial_stress": (0.35, 0.4, 0.45, 0.42), "tensile_strength": (0.2,) * 4,
+                          "K_Ic": (0.2,) * 4, "youngs_modulus": (0.05,) * 4}, 1.0),
+    }
+    SEED_COV = {"peak_axial_stress": 0.06, "youngs_modulus": 0.01, "poisson_ratio": 0.04, "strain_at_peak": 0.08,
+                "volumetric_reversal_stress": 0.08, "tensile_strength": 0.12, "K_Ic": 0.15, "K_IIc": 0.1,
                 "lifetime": 0.5}
 
     def __init__(self, knobs=None, seed_noise=True):
-        self.knobs = tuple(knobs or calibrate.KNOBS)
+        self.knobs = tuple(knobs or KNOBS)
         self.seed_noise = seed_noise
         self.n_runs = 0
         self.run_log = []
@@ -171,56 +234,32 @@ class AnalyticSimulator:
         return math.sqrt(-2 * math.log(u1)) * math.cos(2 * math.pi * u2)
 
     def value(self, point, r):
-        f = {k: float(point["factors"].get(k, 1.0)) for k in calibrate.KNOBS}
+        f = {k: float(point["factors"].get(k, 1.0)) for k in KNOBS}
         e = {k: float(point["effects"].get(k, 0.0)) for k in fx.EFFECTS}
         test, s3, lr, _ = condition_key(r)
         obs = r["observable"]
-        B = self.BASE
-        closed = math.exp(-s3 / 10e6)  # share of microcracks still open at confinement s3
-        E = B["youngs_modulus"] * f["stiffness"] * f["shear_ratio"] ** 0.15 * (1 - 0.3 * e["open_microcracks"] * closed) \
-            * (1 - 0.05 * e["out_of_plane"])
-        nu = B["poisson_ratio"] * f["shear_ratio"] ** -0.6 * (1 + 0.3 * e["open_microcracks"] * closed) \
-            * (1 - 0.2 * e["out_of_plane"])
-        common = (1 + 0.15 * e["loading_rate"]) * (1 - 0.08 * e["open_microcracks"])
-        sc = B["peak_axial_stress"] * f["cohesion"] ** 0.6 * f["tensile"] ** 0.3 * f["friction"] ** 0.3 \
-            * (1 + 0.5 * e["platen_friction"]) * (1 - 0.2 * e["friction_softening"]) \
-            * (1 - 0.05 * e["strength_heterogeneity"]) * common
-        q = 12.0 * f["friction"] ** 0.8 * (1 + 0.6 * e["platen_friction"]) \
-            * (1 - 0.7 * e["friction_softening"] * s3 / (s3 + 15e6))
-        s1 = sc + q * s3
-        if obs == "peak_axial_stress":
-            v = s1
-        elif obs == "youngs_modulus":
-            v = E
-        elif obs == "poisson_ratio":
-            v = nu
-        elif obs == "strain_at_peak":
-            v = 1.4 * s1 / E
-        elif obs == "volumetric_reversal_stress":
-            v = 0.85 * s1 * (1 - 0.1 * e["open_microcracks"] * closed)
-        elif obs == "tensile_strength":
-            v = B["tensile_strength"] * f["tensile"] * (1 - 0.4 * e["strength_heterogeneity"]) * common
-        elif obs == "K_Ic":
-            v = B["K_Ic"] * f["tensile"] ** 0.9 * f["cohesion"] ** 0.1 * (1 - 0.3 * e["strength_heterogeneity"]) * common
-        elif obs == "K_IIc":
-            v = B["K_IIc"] * f["cohesion"] ** 0.7 * f["tensile"] ** 0.3 * (1 - 0.2 * e["strength_heterogeneity"]) * common
-        elif obs == "lifetime":
-            vf = fx.values("environment", e["environment"])["velocity_factor"]
-            v = B["lifetime"] * math.exp(-45.0 * ((lr or 0.85) - 0.85)) / vf
-        else:
+        if obs not in self.BASE:
             raise ParameterError(f"analytic stand-in has no observable {obs!r}")
+        ln = math.log(float(np.interp(s3, self.S3, self.BASE[obs])))
+        ln += sum(a * math.log(f[k]) for k, a in self.KNOB[obs].items())
+        for name, (sig, p) in self.SIG.items():
+            if e[name] and obs in sig:
+                ln += e[name] ** p * float(np.interp(s3, self.S3, sig[obs]))
+        if obs == "lifetime":
+            vf = fx.values("environment", e["environment"])["velocity_factor"]
+            ln += -45.0 * f["creep_sensitivity"] * ((lr or 0.85) - 0.85) - math.log(vf)
         if e["placebo"]:
             off = fx.values("placebo", e["placebo"])["realisation"]
-            v *= math.exp(self.SEED_COV[obs] * self._normal("placebo", round(off), r["id"]))
+            ln += self.SEED_COV[obs] * self._normal("placebo", round(off), r["id"])
         if self.seed_noise:
-            v *= math.exp(self.SEED_COV[obs] * self._normal("seed", int(point["seed"]), r["id"]))
-        return v
+            ln += self.SEED_COV[obs] * self._normal("seed", int(point["seed"]), r["id"])
+        return math.exp(ln)
 
     def observe(self, points, rows):
         self.n_runs += len(points) * len({condition_key(r) for r in rows})
         return [{r["id"]: self.value(p, r) for r in rows} for p in points]
 
-    def predict_wall_s(self, points, rows, workers=None):
+    def predict_wall_s(self, points, rows, workers=None, extra_points=0):
         return 0.0
 
 
