@@ -96,6 +96,8 @@ def cmd_render(args):
     header = (folder / "curves.csv").read_text().split("\n", 1)[0].split(",")
     if "time_s" in header:  # time-dependent run
         curves = [plots.creep_curves(folder)]
+    elif "trial_factor" in header:  # strength reduction (arch --srm)
+        curves = [plots.srm_trials(folder)]
     else:
         curves = [plots.stress_strain(folder), plots.energies(folder)]
     print(f"rendered {', '.join(v for k, v in pics.items() if k != 'render_time_s')} "

@@ -87,6 +87,31 @@ def creep_curves(folder, png=None):
     return _save(fig, png or folder / "pictures" / "creep_curves.png")
 
 
+def srm_trials(folder, png=None):
+    """Strength reduction (arch --srm): per trial factor F, the displacement beyond the
+    equilibrated state of the monitoring points and the contacts failed in the trial;
+    stable trials as filled dots, failed ones as crosses, the bracket shaded."""
+    folder = pathlib.Path(folder)
+    c = read_curves(folder / "curves.csv")
+    s = read_summary(folder)
+    F, bad = c["trial_factor"], c["failed"] > 0
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.6), dpi=150)
+    nf = c["new_failed_tension"] + c["new_failed_shear"]
+    for a, y, lab in ((ax[0], c["monitor_increment_m"] * 1e3, "monitoring displacement in the trial (mm)"),
+                      (ax[1], nf, "contacts failed in the trial")):
+        a.plot(F[~bad], y[~bad], "ko", label="stable")
+        a.plot(F[bad], y[bad], "rx", label="failed")
+        lo, hi = (s.get("fos_bracket") or [None, None])
+        if lo and hi:
+            a.axvspan(lo, hi, color="orange", alpha=0.4, label=f"FoS bracket [{lo:.3g}, {hi:.3g}]")
+        a.set_xlabel("strength reduction factor F")
+        a.set_ylabel(lab)
+        a.legend(fontsize=7)
+    fos = s.get("factor_of_safety")
+    ax[0].set_title(f"{s.get('scenario')} {s.get('rock')}: factor of safety {fos:.3g}" if fos else "", fontsize=9)
+    return _save(fig, png or folder / "pictures" / "srm_trials.png")
+
+
 def energies(folder, png=None):
     folder = pathlib.Path(folder)
     c = read_curves(folder / "curves.csv")

@@ -65,10 +65,11 @@ def crack_pattern(zones_path, contacts_path, png, title="", by_mineral=False, wi
         for yb, yt in ((y0 - t, y0), (y1, y1 + t)):
             p.add_mesh(pv.Rectangle([(x0 - 0.05 * w, yb, 0), (x1 + 0.05 * w, yb, 0), (x1 + 0.05 * w, yt, 0)]),
                        color="#404040")
-    bar = 0.01 if w > 0.02 else 10 ** np.floor(np.log10(0.2 * w))
+    bar = 0.01 if 0.02 < w <= 1.0 else 10 ** np.floor(np.log10(0.2 * w))  # lab specimens: 10 mm
     yb = y0 - 0.09 * h
     p.add_mesh(pv.Line((x0, yb, 0), (x0 + bar, yb, 0)), color="black", line_width=4)
-    p.add_point_labels([(x0 + 0.5 * bar, yb - 0.035 * h, 0)], [f"{bar * 1e3:g} mm"], font_size=16,
+    p.add_point_labels([(x0 + 0.5 * bar, yb - 0.035 * h, 0)], [f"{bar:g} m" if bar >= 1 else f"{bar * 1e3:g} mm"],
+                       font_size=16,
                        show_points=False, shape=None, text_color="black")
     if title:
         p.add_text(title, font_size=11, color="black", position="upper_edge")
@@ -114,8 +115,9 @@ def field(zones_path, png, quantity="deviatoric_stress", window=(900, 1100), tit
     return time.time() - t0
 
 
-def stages(folder, png, n: int = 4) -> str:
-    """A row of crack patterns at ``n`` load stages (evenly chosen snapshots, peak included)."""
+def stages(folder, png, n: int = 4, label=None, platens=True) -> str:
+    """A row of crack patterns at ``n`` load stages (evenly chosen snapshots, peak included);
+    ``label(value, name)`` titles each (default: name and strain)."""
     from PIL import Image
     folder = pathlib.Path(folder)
     snaps = snapshots(folder)
@@ -126,7 +128,8 @@ def stages(folder, png, n: int = 4) -> str:
         for k in idx:
             t, name, fz, fc = snaps[k]
             f = pathlib.Path(tmp) / f"{k}.png"
-            crack_pattern(fz, fc, f, title=f"{name}, strain {t * 1e3:.2f}e-3", window=(500, 620))
+            crack_pattern(fz, fc, f, title=label(t, name) if label else f"{name}, strain {t * 1e3:.2f}e-3",
+                          window=(500, 620), platens=platens)
             tiles.append(Image.open(f).convert("RGB"))
     W = sum(t.width for t in tiles)
     row = Image.new("RGB", (W, max(t.height for t in tiles)), "white")
@@ -144,7 +147,7 @@ def render_folder(folder, by_mineral=None) -> dict:
     snaps = snapshots(folder)
     if not snaps:
         raise ValueError(f"{folder} has no snapshots")
-    names = None
+    names, s = None, {}
     summ = folder / "summary.json"
     if summ.exists():
         import json
@@ -153,20 +156,25 @@ def render_folder(folder, by_mineral=None) -> dict:
         if by_mineral is None:
             by_mineral = bool(names) and len(names) > 1
     out, times = {}, []
+    arch = s.get("scenario") == "arch"  # no platens; snapshot values are F (srm) or time (lifetime)
     picks = {"final": snaps[-1]}
     peak = [s for s in snaps if s[1] == "peak"]
     if peak:
         picks["peak"] = peak[0]
     for key, (t, name, fz, fc) in picks.items():
         png = folder / "pictures" / f"crack_pattern_{key}.png"
-        times.append(crack_pattern(fz, fc, png, title=f"{folder.name}: {key}", by_mineral=bool(by_mineral),
-                                   mineral_names=names))
+        title = f"{folder.name}: {key}"
+        if arch:  # the SRM's "peak" is the trial at the smallest failed factor
+            title = f"{folder.name}: {name}" if key == "final" else f"{folder.name}: failure at F = {t:.4g}"
+        times.append(crack_pattern(fz, fc, png, title=title, by_mineral=bool(by_mineral), mineral_names=names,
+                                   platens=not arch, window=(1400, 560) if arch else (900, 1100)))
         out[key] = str(png)
     fz_final = picks["final"][2]
     for q in ("deviatoric_stress", "displacement"):
         png = folder / "pictures" / f"field_{q}.png"
         field(peak[0][2] if peak else fz_final, png, q, title=f"{folder.name}: {q} at the peak")
         out[f"field_{q}"] = str(png)
-    out["stages"] = stages(folder, folder / "pictures" / "stages.png")
+    out["stages"] = stages(folder, folder / "pictures" / "stages.png", label=(lambda t, name: f"failure at F = {t:.4g}" if name == "peak" else name) if arch else None,
+                           platens=not arch)
     out["render_time_s"] = float(np.mean(times))
     return out
