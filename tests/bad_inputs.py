@@ -38,6 +38,7 @@ from scenarios.creep import CreepUCS
 from scenarios.disc import CSTBD, Brazilian
 from scenarios.edge_crack import EdgeCrack
 from scenarios.fracture_pattern import FracturePattern
+from scenarios.arch import Arch
 from scenarios.tunnel import Tunnel
 
 LAB_TABLE = pathlib.Path(taichi_rock.__file__).resolve().parent / "labdata" / "thesis_lab_data.csv"
@@ -291,6 +292,33 @@ add(S, "tunnel stress ratio `k0 = 1.5`",
 add(S, "tunnel grain size too large for the ligament (`resolution = 0.02` m)",
     lambda t: Tunnel(rock="kirchberg", resolution=0.02).geometry(),
     r"grain edge d1 = 0\.02 m of resolution 0\.02 is larger than half the ligament \(W0 - D0\)/2 = 0\.01875 m")
+add(S, "arch negative span (`span_m = -132`)",
+    lambda t: Arch(options={"span_m": -132}),
+    r"option span_m = -132 m is outside its valid range \(0, inf\] m")
+add(S, "arch higher than long (`height_m = 200`, `span_m = 132`)",
+    lambda t: Arch(options={"height_m": 200}),
+    r"option height_m = 200 m is outside its valid range \(0, span_m = 132\) m")
+add(S, "arch crown thicker than the arch is high (`crown_thickness_m = 30`)",
+    lambda t: Arch(options={"crown_thickness_m": 30}),
+    r"option crown_thickness_m = 30 m is outside its valid range \(0, height_m = 28\) m")
+add(S, "arch average initial microcrack `a0_mean_m = 0`",
+    lambda t: Arch(options={"mode": "lifetime", "a0_mean_m": 0}),
+    r"option a0_mean_m = 0 m is outside its valid range \(0, inf\] m")
+add(S, "arch unknown mode (`mode = 'creep'`)",
+    lambda t: Arch(options={"mode": "creep"}),
+    r"option mode = 'creep'; valid: srm, lifetime \(CLI --srm, --lifetime\)")
+add(S, "arch outline CSV that does not exist",
+    lambda t: Arch(options={"outline_csv": str(pathlib.Path(t) / "arch.csv")}),
+    r"option outline_csv = '.*arch\.csv': no such file \(give a CSV of x,y points in m\)")
+add(S, "arch outline CSV with 2 points",
+    lambda t: Arch(options={"outline_csv": outline(t, [(0, 0), (10, 0)])}),
+    r"option outline_csv: the outline needs at least 3 distinct x,y points \(got 2\)")
+add(S, "arch outline CSV that crosses itself (a bow tie)",
+    lambda t: Arch(options={"outline_csv": outline(t, [(0, 0), (10, 0), (0, 5), (10, 5)])}),
+    r"option outline_csv: the outline is self-intersecting or has zero area")
+add(S, "arch outline CSV without a horizontal edge at its foot",
+    lambda t: Arch(options={"outline_csv": outline(t, [(0, 0), (10, 2), (5, 6)])}),
+    r"option outline_csv: the outline has no horizontal edge on its lowest y = 0 m")
 add(S, "creep `load_ratio = 0`",
     lambda t: CreepUCS(rock="kirchberg", options={"load_ratio": 0}),
     r"option load_ratio = 0 is outside its valid range \(0, 2\]")
@@ -350,6 +378,12 @@ def out(t):
     return pathlib.Path(t) / "out"
 
 
+def outline(t, pts):
+    p = pathlib.Path(t) / "arch.csv"
+    p.write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in pts))
+    return str(p)
+
+
 C = "CLI"
 add(C, "`run` with an unknown scenario (`uc`)",
     lambda t: cli("run", "uc", "--out", out(t)),
@@ -381,6 +415,30 @@ add(C, "`run ucs --set width_m=0.003` (grain size too large; checked when the sp
 add(C, "`run ucs --seed abc` (argparse)",
     lambda t: cli("run", "ucs", "--seed", "abc", "--out", out(t)),
     r"error: argument --seed: invalid int value: 'abc'")
+add(C, "`gap synth --effect platen_friction=1.5` (strength outside [0, 1])",
+    lambda t: cli("gap", "synth", "--simulator", "analytic", "--effect", "platen_friction=1.5", "--out",
+                  pathlib.Path(t) / "lab.csv"),
+    r"error: strength of effect platen_friction = 1\.5 is outside its valid range \[0, 1\]")
+add(C, "`gap synth --effect humidity=0.5` (unknown effect)",
+    lambda t: cli("gap", "synth", "--simulator", "analytic", "--effect", "humidity=0.5", "--out",
+                  pathlib.Path(t) / "lab.csv"),
+    r"error: effect 'humidity' unknown; valid: .*placebo")
+add(C, "`gap synth --tests triaxial` (no confining pressures)",
+    lambda t: cli("gap", "synth", "--simulator", "analytic", "--effect", "none", "--tests", "triaxial", "--out",
+                  pathlib.Path(t) / "lab.csv"),
+    r"error: --tests 'triaxial': triaxial needs s3=\.\.\., e\.g\. triaxial:s3=10/20/30MPa")
+add(C, "`gap diagnose --lab missing.csv`",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", pathlib.Path(t) / "missing.csv",
+                  "--withhold", "test=ucs", "--out", out(t)),
+    r"error: lab table '.*missing\.csv' does not exist")
+add(C, "`gap diagnose --withhold s3>=20furlongs` (unknown unit)",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
+                  "--withhold", "s3>=20furlongs", "--out", out(t)),
+    r"error: selector value '20furlongs': unknown unit 'furlongs'; valid: MPa, GPa, kPa, Pa, deg, s")
+add(C, "`gap diagnose --withhold test=bend` (selects no row)",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
+                  "--withhold", "test=bend", "--out", out(t)),
+    r"error: --withhold 'test=bend' selects no row")
 add(C, "`run ucs --arch tpu` (argparse)",
     lambda t: cli("run", "ucs", "--arch", "tpu", "--out", out(t)),
     r"error: argument --arch: invalid choice: 'tpu' \(choose from '?cpu'?, '?gpu'?\)")
@@ -396,6 +454,18 @@ add(C, "`run ucs --set resume=true` (scenario without checkpoints)",
 add(C, "`run ucs --checkpoint-every 10`",
     lambda t: cli("run", "ucs", "--checkpoint-every", "10", "--out", out(t)),
     r"error: --checkpoint-every: scenario 'ucs' does not checkpoint")
+add(C, "`run tunnel --srm` (a scenario without strength reduction)",
+    lambda t: cli("run", "tunnel", "--srm", "--out", out(t)),
+    r"error: --srm: scenario 'tunnel' has no mode 'srm' \(valid for: arch\)")
+add(C, "`run arch --lifetime --set mode=srm` (contradicting modes)",
+    lambda t: cli("run", "arch", "--lifetime", "--set", "mode=srm", "--out", out(t)),
+    r"error: --lifetime contradicts --set mode=srm")
+add(C, "`run arch --srm --lifetime` (argparse)",
+    lambda t: cli("run", "arch", "--srm", "--lifetime", "--out", out(t)),
+    r"error: argument --lifetime: not allowed with argument --srm")
+add(C, "`run arch --lifetime --set a0_mean_m=-0.01`",
+    lambda t: cli("run", "arch", "--lifetime", "--set", "a0_mean_m=-0.01", "--out", out(t)),
+    r"error: option a0_mean_m = '-0\.01' m is outside its valid range \(0, inf\] m")
 add(C, "`calibrate --targets sigma_c=118ksi` (unknown unit)",
     lambda t: cli("calibrate", "--rock", "coconino", "--targets", "sigma_c=118ksi", "--out", out(t)),
     r"error: target sigma_c: unknown unit 'ksi'; use MPa, GPa, Pa or MPa\*m\^0\.5")
