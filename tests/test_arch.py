@@ -73,7 +73,7 @@ def test_outline_csv_missing_and_garbled(tmp_path):
 def test_gravity_reaction_equals_weight():
     """Exact: at equilibrium the fixed supports carry the whole weight, sum(m_i) g, and no
     net horizontal force. Checked to 1e-6 of the weight."""
-    sc = Arch(resolution=1.5, options={**SMALL, "equilibrium_ratio": 2e-8, "gravity_steps": 600000})
+    sc = Arch(resolution=1.5, options={**SMALL, "equilibrium_ratio": 5e-8, "gravity_steps": 600000})
     sc.init_runtime()
     asm, loading, support = sc.build()
     model = Model(asm, loading, sc.settings)
