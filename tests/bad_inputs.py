@@ -294,7 +294,7 @@ add(S, "tunnel grain size too large for the ligament (`resolution = 0.02` m)",
     r"grain edge d1 = 0\.02 m of resolution 0\.02 is larger than half the ligament \(W0 - D0\)/2 = 0\.01875 m")
 add(S, "arch negative span (`span_m = -132`)",
     lambda t: Arch(options={"span_m": -132}),
-    r"option span_m = -132 m is outside its valid range \(0, inf\] m")
+    r"option span_m = -132 m is outside its valid range \(0, inf\) m")
 add(S, "arch higher than long (`height_m = 200`, `span_m = 132`)",
     lambda t: Arch(options={"height_m": 200}),
     r"option height_m = 200 m is outside its valid range \(0, span_m = 132\) m")
@@ -303,7 +303,7 @@ add(S, "arch crown thicker than the arch is high (`crown_thickness_m = 30`)",
     r"option crown_thickness_m = 30 m is outside its valid range \(0, height_m = 28\) m")
 add(S, "arch average initial microcrack `a0_mean_m = 0`",
     lambda t: Arch(options={"mode": "lifetime", "a0_mean_m": 0}),
-    r"option a0_mean_m = 0 m is outside its valid range \(0, inf\] m")
+    r"option a0_mean_m = 0 m is outside its valid range \(0, inf\) m")
 add(S, "arch unknown mode (`mode = 'creep'`)",
     lambda t: Arch(options={"mode": "creep"}),
     r"option mode = 'creep'; valid: srm, lifetime \(CLI --srm, --lifetime\)")
@@ -465,7 +465,7 @@ add(C, "`run arch --srm --lifetime` (argparse)",
     r"error: argument --lifetime: not allowed with argument --srm")
 add(C, "`run arch --lifetime --set a0_mean_m=-0.01`",
     lambda t: cli("run", "arch", "--lifetime", "--set", "a0_mean_m=-0.01", "--out", out(t)),
-    r"error: option a0_mean_m = '-0\.01' m is outside its valid range \(0, inf\] m")
+    r"error: option a0_mean_m = '-0\.01' m is outside its valid range \(0, inf\) m")
 add(C, "`calibrate --targets sigma_c=118ksi` (unknown unit)",
     lambda t: cli("calibrate", "--rock", "coconino", "--targets", "sigma_c=118ksi", "--out", out(t)),
     r"error: target sigma_c: unknown unit 'ksi'; use MPa, GPa, Pa or MPa\*m\^0\.5")
