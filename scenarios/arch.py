@@ -297,6 +297,9 @@ class Arch(Scenario):
             raise ParameterError(f"option mode = {o['mode']!r}; valid: {', '.join(MODES)} (CLI --srm, --lifetime)")
         if o["scheme"] not in ("error-controlled", "thesis"):
             raise ParameterError(f"option scheme = {o['scheme']!r}; valid: error-controlled, thesis")
+        if o["resume"] and o["mode"] != "lifetime":
+            raise ParameterError("option resume: only mode lifetime checkpoints (a strength reduction run restarts; "
+                                 "it takes about a minute at resolution coarse)")
         if not o["srm_f_start"] <= o["srm_f_max"]:
             raise ParameterError(f"option srm_f_start = {o['srm_f_start']:g} is outside its valid range (1, "
                                  f"srm_f_max = {o['srm_f_max']:g}]")

@@ -166,19 +166,36 @@ def test_lifetime_longer_for_shorter_microcracks():
     assert lives[1]["lifetime_s"] > 10 * lives[0]["lifetime_s"] > 0
 
 
+@pytest.mark.slow  # three runs, ~10-25 s (kernel compilation per model dominates); run with -m slow
+def test_lifetime_stop_and_resume_is_bit_for_bit(tmp_path):
+    """A lifetime run stopped after 5 creep steps and resumed from its checkpoint writes the
+    same curves as the uninterrupted run (CPU, deterministic)."""
+    opts = {**SMALL, "mode": "lifetime", "gravity_m_s2": 196.0, "a0_mean_m": 0.05, "relax_steps": 10000,
+            "collapse_steps": 20000, "t_max_s": 10.0, "checkpoint_every_s": 0}
+    Arch(resolution=1.5, options=opts).run(out=tmp_path / "whole", progress=False)
+    with pytest.raises(KeyboardInterrupt, match="stopped at creep step 5"):
+        Arch(resolution=1.5, options={**opts, "stop_after_creep_steps": 5}).run(out=tmp_path / "cut", progress=False)
+    assert (tmp_path / "cut" / "checkpoint.npz").exists() and not (tmp_path / "cut" / "summary.json").exists()
+    s = Arch(resolution=1.5, options={**opts, "resume": True}).run(out=tmp_path / "cut", progress=False)
+    assert s["resumed_at_s"] > 0
+    assert (tmp_path / "cut" / "curves.csv").read_text() == (tmp_path / "whole" / "curves.csv").read_text()
+    assert not (tmp_path / "cut" / "checkpoint.npz").exists()
+
+
 # ------------------------------------------------------------------ bad input
 @pytest.mark.parametrize("opts, pattern", [
-    ({"span_m": -5}, r"option span_m = -5 m is outside its valid range \(0, inf\] m"),
+    ({"span_m": -5}, r"option span_m = -5 m is outside its valid range \(0, inf\) m"),
     ({"height_m": 200}, r"option height_m = 200 m is outside its valid range \(0, span_m = 132\) m"),
     ({"crown_thickness_m": 30}, r"option crown_thickness_m = 30 m is outside its valid range \(0, height_m = 28\)"),
     ({"foot_width_m": 70}, r"option foot_width_m = 70 m is outside its valid range \(0, span_m / 2 = 66\)"),
-    ({"a0_mean_m": 0}, r"option a0_mean_m = 0 m is outside its valid range \(0, inf\] m"),
+    ({"a0_mean_m": 0}, r"option a0_mean_m = 0 m is outside its valid range \(0, inf\) m"),
     ({"a0_mean_m": -0.01}, r"option a0_mean_m"),
     ({"mode": "creep"}, r"option mode = 'creep'; valid: srm, lifetime"),
     ({"srm_tolerance": 0}, r"option srm_tolerance"),
     ({"srm_f_start": 100}, r"option srm_f_start"),
+    ({"resume": True}, r"option resume: only mode lifetime checkpoints"),
     ({"end_height_m": 29}, r"option end_height_m = 29 m is outside its valid range \(0, height_m = 28\] m"),
-    ({"gravity_m_s2": -9.81}, r"option gravity_m_s2 = -9.81 m/s\^2 is outside its valid range \(0, inf\]"),
+    ({"gravity_m_s2": -9.81}, r"option gravity_m_s2 = -9.81 m/s\^2 is outside its valid range \(0, inf\)"),
 ])
 def test_bad_options(opts, pattern):
     with pytest.raises(ParameterError, match=pattern):
