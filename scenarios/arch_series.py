@@ -172,12 +172,15 @@ NOTES = """## What does not agree, and why
 - **Lifetimes scale with the stress to the power n_I = 16.** A stress several times lower than
   the thesis's arch makes every lifetime orders of magnitude longer; runs that do not collapse
   within `t_max_s` are reported as censored lower bounds, not as lifetimes.
-- **Resolution.** The thesis resolution (1.5 m grains, 0.465 m zones: about 370 grains and
-  40,000 zones here) is available (`--resolution thesis`) but its gravity equilibrium alone needs
-  of the order of 10^5 steps at ~1.5 ms a step on this machine; the series runs `coarse`
-  (3 m grains, fan zones). The thesis's own counts (1209 blocks of 1.5 m edge in a 132 m x 28 m
-  outline, ~5 zones per block with 0.465 m contacts) are not mutually consistent with any
-  outline that fits in 132 m x 28 m, so its block size cannot be reproduced exactly.
+- **Resolution.** The thesis resolution (1.5 m grains, 0.465 m zones: 352 grains, 36,911 zones,
+  4,231 sub-contacts for the default outline) is available (`--resolution thesis`) but was not run
+  for this page: it steps at 0.89 ms a step here (measured over 2,000 steps, shared machine) against
+  about 0.05 ms at `coarse`, and the gravity equilibrium at `coarse` already needs about 1.3e5 steps
+  (more on a finer mesh), so one SRM search would take half an hour or more (an estimate, not
+  measured). The series runs
+  `coarse` (3 m grains, fan zones). The thesis's own counts (1209 blocks of 1.5 m edge in a
+  132 m x 28 m outline, ~5 zones per block with 0.465 m contacts) are not mutually consistent with
+  any outline that fits in 132 m x 28 m, so its block size cannot be reproduced exactly.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively; a stable trial with a few new cracks can need 10^5 steps to
   reach a ratio of 1e-5. The trial criterion therefore uses 1e-4 (`srm_equilibrium_ratio`)
