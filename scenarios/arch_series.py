@@ -178,9 +178,11 @@ NOTES = """## What does not agree, and why
   about 0.05 ms at `coarse`, and the gravity equilibrium at `coarse` already needs about 1.3e5 steps
   (more on a finer mesh), so one SRM search would take half an hour or more (an estimate, not
   measured). The series runs
-  `coarse` (3 m grains, fan zones). The thesis's own counts (1209 blocks of 1.5 m edge in a
-  132 m x 28 m outline, ~5 zones per block with 0.465 m contacts) are not mutually consistent with
-  any outline that fits in 132 m x 28 m, so its block size cannot be reproduced exactly.
+  `coarse` (3 m grains, fan zones). The thesis's own counts do not fit its outline with this
+  code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here (352 grains in 1,731 m^2), so
+  1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2); and
+  ~5 zones per block does not go with 0.465 m zones in 1.5 m blocks (about 100 here). "Edge
+  length" may mean something else in UDEC's Voronoi generator; the block size is not reproduced.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively; a stable trial with a few new cracks can need 10^5 steps to
   reach a ratio of 1e-5. The trial criterion therefore uses 1e-4 (`srm_equilibrium_ratio`)
