@@ -59,8 +59,8 @@ up to ``collapse_steps``, still not; the arch has collapsed if then u_m grew in 
 step by more than ``collapse_ratio`` x u_m0 (the dead-weight value at the start of creep), or,
 at any time, if u_m > ``collapse_displacement_ratio`` x u_m0 (run-away). Reaching ``t_max_s``
 or ``max_creep_steps`` first gives a censored lifetime (a lower bound). Monitoring points:
-the boundary nodes highest near x = centre (crown top) and x = centre -+ span/4 (quarter
-spans). curves.csv: time and the displacement magnitude of each monitoring point (the
+the boundary nodes nearest the top of the outline at x = centre (crown top) and x = centre
+-+ span/4 (quarter spans). curves.csv: time and the displacement magnitude of each monitoring point (the
 thesis's Fig. 5.3b-d plots include the dead-weight part, ~0.0135 m). Checkpoint / resume as
 ``scenarios.creep`` (``CreepCheckpoints``).
 
@@ -351,20 +351,18 @@ class Arch(Scenario):
         return asm, loading, support
 
     def monitoring_nodes(self, asm) -> dict:
-        """Boundary nodes highest near x = centre (crown) and centre -+ span / 4."""
-        spec = self.specimen
-        x0, _, x1, _ = spec.polygon.bounds
+        """Boundary nodes nearest the top of the outline at x = centre (crown) and centre -+
+        span / 4 (quarter spans)."""
+        poly = self.specimen.polygon
+        x0, y0, x1, y1 = poly.bounds
         xc, q = 0.5 * (x0 + x1), 0.25 * (x1 - x0)
         bnd = np.unique(asm.seg_nodes)
         xy = asm.node_ref[bnd]
-        d1 = self.grain_sizes()[0]
         out = {}
         for name, xt in (("crown", xc), ("quarter_left", xc - q), ("quarter_right", xc + q)):
-            near = np.abs(xy[:, 0] - xt) <= 0.5 * d1
-            if not near.any():
-                near = np.abs(xy[:, 0] - xt) <= np.abs(xy[:, 0] - xt).min() * (1 + 1e-9)
-            cand = np.nonzero(near)[0]
-            out[name] = int(bnd[cand[np.argmax(xy[cand, 1])]])
+            cut = poly.intersection(LineString([(xt, y0 - 1.0), (xt, y1 + 1.0)]))
+            top = cut.bounds[3] if not cut.is_empty else y1
+            out[name] = int(bnd[np.argmin(np.hypot(xy[:, 0] - xt, xy[:, 1] - top))])
         return out
 
     def equilibrate(self, model, solver, prog):

@@ -78,7 +78,10 @@ def cmd_run(args):
             print(f"{label}: {summary[k] * scale:.4g} {unit}")
     if "factor_of_safety" in summary:
         b = summary.get("fos_bracket") or [None, None]
-        print(f"factor_of_safety: {summary['factor_of_safety']:.4g} (stable {b[0]}, failed {b[1]})")
+        if summary.get("fos_censored"):
+            print(f"factor_of_safety: > {b[0]:.4g} (censored: stable up to the largest trial factor, srm_f_max)")
+        else:
+            print(f"factor_of_safety: {summary['factor_of_safety']:.4g} (stable {b[0]:.6g}, failed {b[1]:.6g})")
     if "poisson_ratio" in summary:
         print(f"poisson_ratio: {summary['poisson_ratio']:.3f}")
     if "censored" in summary:
