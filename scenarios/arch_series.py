@@ -162,8 +162,9 @@ NOTES = """## What does not agree, and why
   dead-weight displacement is about a quarter of the thesis's 13.5 mm, and its factor of safety
   several times larger. Both the factor of safety and, through the Charles law's n = 16, the
   lifetimes depend strongly on the outline (a thinner arch with narrower feet gave a smaller
-  factor: see the sensitivity line above; at 2 m grains the same slender outline gave 36.7,
-  so the resolution matters as much). `--set outline_csv=FILE` takes a digitised outline.
+  factor: see the sensitivity line above; a related outline at 2 m grains, `taichi-rock run arch
+  --srm --resolution 2 --set foot_width_m=6 --set crown_thickness_m=4 --set end_height_m=10`,
+  gave 36.7 in a probe run, so the resolution matters about as much as the outline). `--set outline_csv=FILE` takes a digitised outline.
 - **The factor of safety and the dead-weight displacement both scale with the stress level.**
   Their product is similar for the two outlines here (41.6 x 3.25 mm = 135 mm; slender 26.0 x
   5.83 mm = 152 mm) and the thesis's 7.0 x 13.5 mm = 95 mm: an outline about four times as
