@@ -216,6 +216,8 @@ def main(argv=None):
     c.add_argument("--out", default="results/calibrate")
     c.add_argument("--no-save", action="store_true", help="do not install <rock>-calibrated among the presets")
     c.set_defaults(func=cmd_calibrate)
+    from .gap.cli import add_parser as add_gap
+    add_gap(sub)
     ls = sub.add_parser("list", help="list scenarios and rocks")
     ls.set_defaults(func=cmd_list)
     args = p.parse_args(argv)

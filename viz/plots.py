@@ -147,9 +147,11 @@ def lifetime_vs_load(rows, png, x_key="stress_pa", x_label="stress (MPa)", x_sca
         x = np.array([r[x_key] for r in pts], float) * x_scale
         t = np.array([r["lifetime_s"] for r in pts], float)
         c = np.array([bool(r.get("censored")) for r in pts])
-        if len(x):
+        if (~c).any():
             ax.semilogy(x[~c], t[~c], style, label=label)
+        if c.any():  # no legend entry for an empty censored series
             ax.semilogy(x[c], t[c], style[0] + "^", mfc="none", label=f"{label}, censored (lower bound)")
+        if len(x):
             drawn[kind] += int((~c).sum())
             drawn["censored"] += int(c.sum())
     ax.set_xlabel(x_label)

@@ -114,6 +114,8 @@ class DEMSimulator:
         runs = {}
         for r in rows:
             scen, opts = self.test_options(condition_key(r), r["observable"], point["factors"])
+            if scen in point.get("short_term", {}):
+                opts["short_term_load_n_per_m"] = point["short_term"][scen]
             eff = {k: v for k, v in point["effects"].items() if v}
             name = f"{scen}_{_digest([preset.name, scen, opts, eff, point['seed'], str(self.resolution)])}"
             runs.setdefault(name, RunSpec(scen, rock=str(preset), seed=int(point["seed"]), resolution=self.resolution,
@@ -146,8 +148,43 @@ class DEMSimulator:
         one = sum(per.get(s.scenario, 30.0) for s in self._specs(points[0], rows).values()) if points else 0.0
         return (total + extra_points * one) / n
 
+    def short_term_loads(self, points, rows):
+        """Creep runs load to a ratio of the short-term peak of the same specimen: run those
+        short-term tests first (the ucs / cstbd runs of the same parameter set, shared with
+        any time-independent rows) and return {(point index, creep test): peak load N/m}."""
+        from ..sweep import run_sweep
+        kinds = sorted({r["test"] for r in rows if r["test"] in ("creep-ucs", "creep-cstbd")})
+        if not kinds:
+            return {}
+        st_rows = {"creep-ucs": {"test": "ucs", "observable": "peak_axial_stress"},
+                   "creep-cstbd": {"test": "cstbd", "observable": "K_Ic"}}
+        specs, where = {}, {}
+        for k, p in enumerate(points):
+            for kind in kinds:
+                r = dict(st_rows[kind], s3_pa=0.0, load_ratio=None, theta_deg=0.0, id=f"short-term {kind}")
+                sp = self._specs(p, [r])
+                if kind == "creep-cstbd":  # the creep CSTBD's own disc (Table 4.4: 75 mm, alpha 0.61)
+                    from scenarios.creep import CreepCSTBD
+                    (name, spec), = sp.items()
+                    spec.options.update(diameter_m=CreepCSTBD.options["diameter_m"].default,
+                                        alpha=CreepCSTBD.options["alpha"].default)
+                    spec.name = f"cstbd_{_digest([spec.rock, spec.options, spec.effects, spec.seed, str(self.resolution)])}"
+                    sp = {spec.name: spec}
+                (name, spec), = sp.items()
+                specs[name] = spec
+                where[(k, kind)] = name
+        res = run_sweep(list(specs.values()), client=self.client, scheduler=self.scheduler,
+                        n_workers=self.n_workers, out_root=self.cache / "runs", retries=1)
+        by = {r["run"]: r for r in res}
+        for name, row in by.items():
+            if row.get("status") == "failed":
+                raise RuntimeError(f"gap short-term run {name} failed: {row.get('error')}")
+        return {key: float(by[name]["peak_load_n_per_m"]) for key, name in where.items()}
+
     def observe(self, points, rows):
         from ..sweep import run_sweep
+        st = self.short_term_loads(points, rows)
+        points = [dict(p, short_term={kind: v for (k, kind), v in st.items() if k == i}) for i, p in enumerate(points)]
         per_point = [self._specs(p, rows) for p in points]
         todo = {}
         for specs in per_point:
@@ -164,6 +201,8 @@ class DEMSimulator:
             vals = {}
             for r in rows:
                 scen, opts = self.test_options(condition_key(r), r["observable"], p["factors"])
+                if scen in p.get("short_term", {}):
+                    opts["short_term_load_n_per_m"] = p["short_term"][scen]
                 name = next(n for n, s in specs.items() if s.scenario == scen and s.options == opts)
                 row = by[name]
                 if row.get("status") == "failed":
