@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from taichi_rock.model import Model
-from taichi_rock.solver import Solver
+from taichi_rock.solver import NumericalError, Solver
 
 from .base import Option, Progress, Scenario
 
@@ -88,6 +88,7 @@ class PlatenTest(Scenario):
         t_steps, compiled_at = 0.0, None
         n_max = int(o["sample_every"])
         n_move, n_min = n_max, max(1, n_max // 8)
+        unstable = None
         while True:
             ts = time.time()
             failed_before = solver.n_failed()
@@ -103,7 +104,14 @@ class PlatenTest(Scenario):
                 n_move = min(n_max, 2 * n_move)
             t_steps += time.time() - ts
             compiled_at = compiled_at if compiled_at is not None else time.time() - ts
-            solver.check_health(out)
+            try:
+                solver.check_health(out)
+            except NumericalError as err:
+                # past the peak (the load has already dropped): keep what was measured, say why it stopped
+                if peak > 0 and rows["load_n_per_m"] and rows["load_n_per_m"][-1] < peak:
+                    unstable = str(err)
+                    break
+                raise
             ea = (solver.platen_level(0) + solver.platen_level(1) - lvl0) / L
             el = 0.0
             if lateral is not None:
@@ -145,7 +153,8 @@ class PlatenTest(Scenario):
                    **self.reduce(rows, ipk),
                    "failed_contacts": model.failed_counts(), "energy_j_per_m": solver.energies(),
                    "mass_scaling": self.settings.mass_scaling, "arch": self.arch, "precision": self.precision,
-                   "stopped_by": "post-peak drop" if rows["load_n_per_m"][-1] < (1 - o["post_peak_drop"]) * peak
+                   "stopped_by": f"numerical instability after the peak: {unstable}" if unstable else
+                   "post-peak drop" if rows["load_n_per_m"][-1] < (1 - o["post_peak_drop"]) * peak
                    else "post-peak strain" if ea > eps_peak + o["post_peak_strain"] else "max_axial_strain"}
         self.curves = rows
         if out is not None:

@@ -150,3 +150,15 @@ def test_effect_degenerate_with_a_knob_is_not_claimed():
     env = next(c for c in res["ranking"] if c["effect"] == "environment")
     assert env["chi2"] == pytest.approx(res["baseline"]["chi2"], abs=0.05)
     assert res["verdict"] == "no significant gap"
+
+
+def test_gauss_newton_iteration_recentres_the_emulator_and_counts_its_runs():
+    sim, rows = _rows({"platen_friction": 1.0}, seed=3)
+    cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
+    n0 = sim.n_runs
+    res = diagnose.diagnose(sim, cal, held, iterations=1, verify_seeds=1, progress=lambda m: None)
+    per = 6  # runs (conditions) per parameter set
+    assert res["plan"]["iterations"] == 1
+    assert sim.n_runs - n0 == res["plan"]["runs"] == per * (3 + 5 + 7 * 2 + 2 * 1 + 1 * (1 + 5))
+    # the stand-in is linear in ln(knob factor): recentring changes nothing, so the emulator is exact there
+    assert res["emulator_check"]["baseline_rms_ln_error"] < 0.1

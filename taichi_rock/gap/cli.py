@@ -30,6 +30,9 @@ def add_parser(sub):
     d.add_argument("--candidates", default=None, help="comma list of effects to consider (default: all candidates)")
     d.add_argument("--noise-seeds", type=int, default=3)
     d.add_argument("--verify-seeds", type=int, default=2)
+    d.add_argument("--iterations", type=int, default=0,
+                   help="Gauss-Newton steps: re-take the knob Jacobian at the fitted baseline (1 + knobs runs per "
+                        "condition each); use when the verification shows a large emulator error")
     d.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
     d.add_argument("--out", required=True)
     _sim_args(d)
@@ -145,6 +148,7 @@ def cmd_diagnose(args):
     try:
         res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
+                       iterations=args.iterations,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
         if close:

@@ -68,14 +68,16 @@ def default_knobs(rows):
 class Plan:
     """Which simulator points the diagnosis needs, trimmed to the run budget."""
 
-    def __init__(self, knobs, candidates, n_conditions, budget, noise_seeds=3, strengths=(0.5, 1.0), verify_seeds=2):
+    def __init__(self, knobs, candidates, n_conditions, budget, noise_seeds=3, strengths=(0.5, 1.0), verify_seeds=2,
+                 iterations=0):
         self.knobs, self.candidates = list(knobs), list(candidates)
+        self.iterations = int(iterations)
         self.noise_seeds, self.strengths, self.verify_seeds = int(noise_seeds), tuple(strengths), int(verify_seeds)
         per = max(n_conditions, 1)
 
         def runs():
             n = self.noise_seeds + len(self.knobs) + len(self.candidates) * len(self.strengths)
-            return per * (n + 2 * self.verify_seeds)
+            return per * (n + 2 * self.verify_seeds + self.iterations * (1 + len(self.knobs)))
         # trim in this order until it fits: verification seeds, noise seeds (>= 2), strengths (keep 1.0)
         while budget is not None and runs() > budget:
             if self.verify_seeds > 1:
@@ -102,7 +104,8 @@ class Plan:
 
     def as_dict(self):
         return {"knobs": self.knobs, "candidates": self.candidates, "noise_seeds": self.noise_seeds,
-                "strengths": list(self.strengths), "verify_seeds": self.verify_seeds, "runs": self.runs,
+                "strengths": list(self.strengths), "verify_seeds": self.verify_seeds, "iterations": self.iterations,
+                "runs": self.runs,
                 "fits_budget": self.fits}
 
 
@@ -110,6 +113,13 @@ class Emulator:
     def __init__(self, ids, ybar, sd_sim, J, deltas, strengths):
         self.ids, self.ybar, self.sd_sim, self.J = list(ids), ybar, sd_sim, J
         self.deltas, self.strengths = deltas, (0.0, *strengths)
+        self.centre = np.zeros(J.shape[1])  # log knob factors where J was taken (moved by recentre)
+
+    def recentre(self, centre, y_centre, J, seed_offset):
+        """Gauss-Newton step of the emulator: J re-taken at ``centre`` (seed 0), the seed-mean
+        offset of the noise floor kept; the effect changes D_e stay those measured at the preset."""
+        self.centre, self.J = np.asarray(centre, float), J
+        self.ybar = y_centre + seed_offset
 
     def delta(self, effect, s):
         if effect is None or s <= 0:
@@ -118,7 +128,7 @@ class Emulator:
         return np.array([np.interp(s, self.strengths, tab[:, i]) for i in range(len(self.ids))])
 
     def ln(self, theta, effect=None, s=0.0):
-        return self.ybar + self.J @ np.asarray(theta, float) + self.delta(effect, s)
+        return self.ybar + self.J @ (np.asarray(theta, float) - self.centre) + self.delta(effect, s)
 
     def signature(self, effect):
         """Change of ln y at strength 1 (the largest design strength)."""
@@ -172,11 +182,11 @@ class Fitter:
         starts = [0.0] if effect is None else [0.15, 0.5, 0.9]
         for s0 in starts:
             if effect is None:
-                x0, lo, hi = np.zeros(nk), -self.bound, self.bound
+                x0, lo, hi = np.clip(self.em.centre, -self.bound, self.bound), -self.bound, self.bound
                 res = optimize.least_squares(lambda x: self.z(x, keep=keep), x0, bounds=(lo, hi))
                 theta, s = res.x, 0.0
             else:
-                x0 = np.append(np.zeros(nk), s0)
+                x0 = np.append(np.clip(self.em.centre, -self.bound, self.bound), s0)
                 lo, hi = np.append(-self.bound, 0.0), np.append(self.bound, 1.0)
                 res = optimize.least_squares(lambda x: self.z(x[:nk], effect, x[nk], keep=keep), x0, bounds=(lo, hi),
                                              diff_step=1e-4)
@@ -197,7 +207,7 @@ class Fitter:
 
 
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, h=0.15, noise_seeds=3,
-             strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, progress=print):
+             strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``)."""
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
@@ -209,7 +219,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     ids = [r["id"] for r in all_rows]
     n_cond = len({(r["test"], r.get("s3_pa"), r.get("load_ratio"), r.get("theta_deg"), r["observable"] == "K_IIc")
                   for r in all_rows})
-    plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds)
+    plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations)
     pts = plan.design_points(h)
     predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows, extra_points=2 * plan.verify_seeds)
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
@@ -236,8 +246,17 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     fit = Fitter(em, cal_rows, sd_lab_cal, knobs)
     n, kb = len(cal_rows), len(knobs)
     # where the gap lies: at the preset and after calibrating the baseline
-    z_preset = fit.z(np.zeros(kb))
+    z_preset = fit.z(np.zeros(kb))  # (before any recentring: J at the preset)
     th_b, _, chi2_b = fit.fit()
+    for it in range(plan.iterations):  # Gauss-Newton: re-take the knob Jacobian at the fitted baseline
+        c = np.array(th_b, float)
+        pts_c = [point(factors=_factors(knobs, c))] + [point(factors=_factors(knobs, c + h * np.eye(kb)[i]))
+                                                       for i in range(kb)]
+        vc = [np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows)]
+        em.recentre(c, vc[0], np.column_stack([(vc[i + 1] - vc[0]) / h for i in range(kb)]), ybar - y0)
+        th_b, _, chi2_b = fit.fit()
+        progress(f"  iteration {it + 1}: baseline chi2 {chi2_b:.2f} at factors "
+                 f"{ {k: round(v, 3) for k, v in _factors(knobs, th_b).items()} }")
     z_base = fit.z(th_b)
     dof = max(n - kb, 1)
     p_base = float(stats.chi2.sf(chi2_b, dof))

@@ -279,6 +279,12 @@ def apply_law(law, effects: dict):
     return law
 
 
+def acting_on(scenario: str, effects: dict) -> dict:
+    """The effects that change a run of ``scenario`` (an effect whose ``tests`` exclude it
+    leaves the run identical to the baseline, so the run can be shared with it)."""
+    return {n: s for n, s in effects.items() if s and (not EFFECTS[n].tests or scenario in EFFECTS[n].tests)}
+
+
 def candidates() -> list:
     return [n for n, e in EFFECTS.items() if e.candidate]
 

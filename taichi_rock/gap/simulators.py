@@ -29,8 +29,8 @@ KNOBS = (*calibrate.KNOBS, "creep_rate", "creep_sensitivity")
 
 # mean wall time (s) of one coarse run on this machine, one core (measured; used for the
 # up-front wall-time prediction until the cache has timings of its own)
-RUN_WALL_S = {"ucs": 20.0, "triaxial": 30.0, "brazilian": 8.0, "cstbd": 25.0, "creep-ucs": 90.0,
-              "creep-cstbd": 90.0}
+RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "creep-ucs": 20.0,
+              "creep-cstbd": 20.0}  # creep: the creep stage only (its short-term test is a separate run)
 
 
 def _digest(obj) -> str:
@@ -116,7 +116,7 @@ class DEMSimulator:
             scen, opts = self.test_options(condition_key(r), r["observable"], point["factors"])
             if scen in point.get("short_term", {}):
                 opts["short_term_load_n_per_m"] = point["short_term"][scen]
-            eff = {k: v for k, v in point["effects"].items() if v}
+            eff = fx.acting_on(scen, point["effects"])
             name = f"{scen}_{_digest([preset.name, scen, opts, eff, point['seed'], str(self.resolution)])}"
             runs.setdefault(name, RunSpec(scen, rock=str(preset), seed=int(point["seed"]), resolution=self.resolution,
                                           options=opts, name=name, effects=eff))
