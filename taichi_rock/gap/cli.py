@@ -153,7 +153,11 @@ def cmd_diagnose(args):
     finally:
         if close:
             close()
-    res.update(lab=str(path), rock=rock, skipped_rows=len(skipped))
+    try:  # the report names the lab file relative to the working folder where it can
+        shown = str(path.resolve().relative_to(pathlib.Path.cwd()))
+    except ValueError:
+        shown = str(path)
+    res.update(lab=shown, rock=rock, skipped_rows=len(skipped))
     report.write(out, res)
     print(json.dumps({k: res[k] for k in ("verdict", "gap_kind", "gap_before", "gap_after", "withheld_shrinkage")},
                      indent=1, default=str))

@@ -221,7 +221,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                   for r in all_rows})
     plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations)
     pts = plan.design_points(h)
-    predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows, extra_points=2 * plan.verify_seeds)
+    predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows,
+                                   extra_points=2 * plan.verify_seeds + plan.iterations * (1 + len(knobs)))
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
              f"are reused); predicted wall time {predicted:.0f} s")
