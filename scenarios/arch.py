@@ -82,11 +82,11 @@ from taichi_rock.creep import Creep, law_from_preset
 from taichi_rock.geometry.shapes import Specimen
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
-from taichi_rock.params import ParameterError, _check_range
+from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
 
-from .base import Option, Progress, Scenario
-from .creep import CreepCheckpoints, creep_to_failure
+from .base import Option, Progress, Scenario, grain_edge_from
+from .creep import CreepCheckpoints, creep_to_failure, relax_or_run_away
 
 MODES = ("srm", "lifetime")
 # (grain edge d1, zone edge d2) in m; Sec. 5.2.1 for 'thesis'
@@ -318,12 +318,7 @@ class Arch(Scenario):
             r = "thesis"
         if r in ARCH_RESOLUTIONS:
             return ARCH_RESOLUTIONS[r]
-        try:
-            d1 = float(r)
-        except (TypeError, ValueError):
-            raise ParameterError(f"resolution = {r!r}; valid: 'thesis', 'coarse', 'fine' or a grain edge in m")
-        _check_range("resolution (grain edge)", d1, 0, None, lo_open=True, unit="m")
-        return d1, None
+        return grain_edge_from(r), None
 
     # ------------------------------------------------------------ set-up
     def outline(self) -> Specimen:
@@ -572,18 +567,8 @@ class Arch(Scenario):
                 rows[k].append(int(v) if k in ("creep_step", "step", "failed_tension", "failed_shear") else float(v))
 
         def collapsed(s, cr):
-            um = float(u_mon().max())
-            settled = s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]
-            if not settled and o["collapse_steps"] > 0:
-                done = 0
-                while done < o["collapse_steps"]:
-                    done += s.relax(o["creep_equilibrium_ratio"], min(5000, o["collapse_steps"] - done))
-                    um = float(u_mon().max())
-                    if um > o["collapse_displacement_ratio"] * um0:
-                        break
-                    if s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]:
-                        settled = True
-                        break
+            settled, um = relax_or_run_away(s, o, lambda: float(u_mon().max()), float(u_mon().max()),
+                                            o["collapse_displacement_ratio"] * um0)
             jump = um - state["last"]
             state["last"] = um
             return bool((not settled and jump > o["collapse_ratio"] * um0) or um > o["collapse_displacement_ratio"] * um0)

@@ -71,6 +71,16 @@ class Progress:
             self.stream.flush()
 
 
+def grain_edge_from(r) -> float:
+    """A resolution given as a grain edge d1 in m (validated), for resolutions that are not a name."""
+    try:
+        d1 = float(r)
+    except (TypeError, ValueError):
+        raise ParameterError(f"resolution = {r!r}; valid: 'thesis', 'coarse', 'fine' or a grain edge in m")
+    _check_range("resolution (grain edge)", d1, 0, None, lo_open=True, unit="m")
+    return d1
+
+
 class Scenario:
     name = "scenario"
     description = ""
@@ -118,12 +128,7 @@ class Scenario:
             return 2.0 * self.rock.grain_edge_m, None
         if r == "fine":
             return 0.5 * self.rock.grain_edge_m, None if self.rock.zone_edge_m is None else 0.5 * self.rock.zone_edge_m
-        try:
-            d1 = float(r)
-        except (TypeError, ValueError):
-            raise ParameterError(f"resolution = {r!r}; valid: 'thesis', 'coarse', 'fine' or a grain edge in m")
-        _check_range("resolution (grain edge)", d1, 0, None, lo_open=True, unit="m")
-        return d1, None
+        return grain_edge_from(r), None
 
     def write(self, out, summary: dict, curves: dict):
         out = pathlib.Path(out)

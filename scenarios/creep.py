@@ -254,6 +254,25 @@ def _main_thread():
     return threading.current_thread() is threading.main_thread()
 
 
+def relax_or_run_away(solver, o, measure, value, limit):
+    """After a creep step: if the model has not settled, relax it in chunks of 5000 steps up to
+    ``collapse_steps``, stopping early once it settles (unbalanced force ratio below
+    ``creep_equilibrium_ratio``) or ``measure()`` exceeds ``limit`` (a run-away).
+    ``value`` is ``measure()`` before; returns (settled, latest value)."""
+    settled = solver.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]
+    if not settled and o["collapse_steps"] > 0:
+        done = 0
+        while done < o["collapse_steps"]:
+            done += solver.relax(o["creep_equilibrium_ratio"], min(5000, o["collapse_steps"] - done))
+            value = measure()
+            if value > limit:
+                break
+            if solver.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]:
+                settled = True
+                break
+    return settled, value
+
+
 class CreepCheckpoints:
     """Checkpoints of a creep loop: every ``checkpoint_every_s`` wall seconds, on Ctrl-C and
     after ``stop_after_creep_steps`` (then the run stops with :class:`RunInterrupted`). Called

@@ -68,7 +68,7 @@ from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
 
 from .base import Option, Progress, Scenario
-from .creep import CreepCheckpoints, creep_to_failure
+from .creep import CreepCheckpoints, creep_to_failure, relax_or_run_away
 
 UNBREAKABLE_PA = 1e12
 
@@ -296,18 +296,8 @@ class Tunnel(Scenario):
                 rows[k].append(int(v) if k in ("creep_step", "step", "failed_tension", "failed_shear") else float(v))
 
         def collapsed(s, cr):
-            uw = wall_state()[0]
-            settled = s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]
-            if not settled and o["collapse_steps"] > 0:
-                done = 0
-                while done < o["collapse_steps"]:
-                    done += s.relax(o["creep_equilibrium_ratio"], min(5000, o["collapse_steps"] - done))
-                    uw = wall_state()[0]
-                    if uw > o["collapse_wall_fraction"] * a:
-                        break
-                    if s.unbalanced_force_ratio() <= o["creep_equilibrium_ratio"]:
-                        settled = True
-                        break
+            settled, uw = relax_or_run_away(s, o, lambda: wall_state()[0], wall_state()[0],
+                                            o["collapse_wall_fraction"] * a)
             jump = uw - state["last"]
             state["last"] = uw
             return bool((not settled and jump > o["collapse_ratio"] * uw0) or uw > o["collapse_wall_fraction"] * a)
