@@ -26,6 +26,7 @@ class Option:
     lo_open: bool = False
     hi_open: bool = False
     unit: str = ""
+    choices: tuple = ()  # allowed values of a text option
 
     def check(self, name, value):
         if isinstance(self.default, bool):
@@ -37,6 +38,8 @@ class Option:
                 raise ParameterError(f"option {name} = {value!r} must be true or false")
             return bool(value)
         if isinstance(self.default, str):
+            if self.choices and str(value) not in self.choices:
+                raise ParameterError(f"option {name} = {value!r} must be one of {', '.join(self.choices)}")
             return str(value)
         v = _check_range(f"option {name}", value, self.lo, self.hi, self.lo_open, self.hi_open, self.unit)
         return int(v) if isinstance(self.default, int) else v

@@ -1,7 +1,8 @@
 """Platen-loaded lab tests: the shared loading loop of UCS, triaxial, Brazilian and CSTBD.
 
 The platens move towards each other by a small increment (``sample_every`` steps at
-``axial_strain_per_step``), then are held while the model relaxes to equilibrium
+``axial_strain_per_step``; with ``predictor``, every increment after the first is a jump of
+the whole model to the secant prediction of the last one, see ``Solver.predict``), then are held while the model relaxes to equilibrium
 (unbalanced force ratio below ``equilibrium_ratio`` and no contact failing), then one
 sample is recorded. The run stops once the load has dropped ``post_peak_drop`` below the
 peak or the strain is ``post_peak_strain`` past it. Subclasses build the specimen and its
@@ -25,7 +26,12 @@ LOADING_OPTIONS = {
     "sample_every": Option(250, "steps of platen motion per loading increment (one sample each)", 1, None),
     "equilibrium_ratio": Option(1e-4, "after each increment relax until the unbalanced force ratio is below "
                                 "this and no contact fails (0: continuous loading)", 0, 1),
-    "max_relax_steps": Option(20000, "cap on relaxation steps per increment", 0, None),
+    "predictor": Option("elastic", "start of each increment after the first: 'elastic' jumps the model to the "
+                        "last failure-free relaxed increment scaled to the new size (Solver.predict), 'off' moves "
+                        "the platens for sample_every steps at axial_strain_per_step (needs equilibrium_ratio > 0)",
+                        choices=("elastic", "off")),
+    "max_relax_steps": Option(5000, "cap on relaxation steps per increment (reached only in a post-peak collapse)",
+                              0, None),
     "refine_failures": Option(0.002, "halve the next increment (down to sample_every/8) when more than this "
                               "fraction of the contacts failed during the last one; double it back when none did",
                               0, 1),
@@ -89,15 +95,31 @@ class PlatenTest(Scenario):
         n_max = int(o["sample_every"])
         n_move, n_min = n_max, max(1, n_max // 8)
         unstable = None
+        mode = o["predictor"] if o["equilibrium_ratio"] > 0 else "off"
+        n_shape = None
+        if mode == "elastic":
+            solver.mark_equilibrium(0)
         while True:
             ts = time.time()
             failed_before = solver.n_failed()
-            self.move_platens(solver, speed)
-            solver.advance(n_move)
-            if o["equilibrium_ratio"] > 0:
+            settled = False
+            if mode == "elastic" and n_shape is not None:
+                solver.predict(n_move / n_shape)
+                # the jump broke nothing and landed in equilibrium: nothing to relax
+                settled = solver.n_failed() == failed_before and \
+                    solver.unbalanced_force_ratio() < o["equilibrium_ratio"]
+            else:
+                self.move_platens(solver, speed)
+                solver.advance(n_move)
+            if o["equilibrium_ratio"] > 0 and not settled:
                 self.move_platens(solver, 0.0)
-                solver.relax(o["equilibrium_ratio"], o["max_relax_steps"])
+                floor = (1 - o["post_peak_drop"]) * peak if peak > 0 else -np.inf  # the collapse ends the test
+                solver.relax(o["equilibrium_ratio"], o["max_relax_steps"], load_floor=floor)
             new_failures = solver.n_failed() - failed_before
+            if mode == "elastic":  # keep the shape of the last increment that broke nothing
+                solver.mark_equilibrium(int(new_failures == 0))
+                if new_failures == 0:
+                    n_shape = n_move
             if new_failures > o["refine_failures"] * model.C:
                 n_move = max(n_min, n_move // 2)  # damage is growing: smaller increments
             elif new_failures == 0:

@@ -41,7 +41,7 @@ class Model:
     P platen nodes, S loaded segments.
 
     nodes  : X, x (N, 2) reference / current position [m]; v (N, 2) velocity [m per time unit];
-             f (N, 2) net force before damping [N/m]; fmag (N,) sum of force magnitudes;
+             f (N, 2) net force before damping [N/m];
              mass, mass_real (N,) [kg/m]; fix (N,) bit mask (1 x, 2 y) of components whose velocity is held; w_ext, d_damp (N,)
              external work and damping dissipation accumulated [J/m]
     zones  : zn (Z, 3) nodes; Bm (Z) inverse reference edge matrix; area0 (Z) [m^2];
@@ -70,7 +70,7 @@ class Model:
         self.N, self.Z, self.C = N, Z, C
         # nodes
         self.X, self.x, self.v, self.f = (_field(f, N, 2) for _ in range(4))
-        self.fmag, self.mass, self.mass_real = (_field(f, N) for _ in range(3))
+        self.mass, self.mass_real = _field(f, N), _field(f, N)
         self.w_ext, self.d_damp = _field(f, N), _field(f, N)
         self.fix = _field(i, N)
         # zones

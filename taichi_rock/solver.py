@@ -17,6 +17,8 @@ steps inside one kernel as serial loops (small models: no launch or thread overh
 ``step_parallel`` runs one step as parallel top-level loops (large models).
 """
 
+import math
+
 import taichi as ti
 
 from .laws.contact import INTACT, mohr_coulomb_softening, stored_energy
@@ -42,6 +44,12 @@ class Solver:
         else:
             self.parallel = bool(s.parallel)
         self.energy_out = ti.field(float, shape=8)
+        # quasi-static predictor (``mark_equilibrium`` / ``predict``): the last equilibrium
+        # state, the increment to scale, and scratch of the jump
+        self.x_eq, self.dx_pred, self.du, self.fe0, self.fnet0 = (
+            ti.Vector.field(2, dtype=float, shape=max(model.N, 1)) for _ in range(5))
+        self.level_eq, self.dl_pred = ti.field(float, shape=2), ti.field(float, shape=2)
+        self.predictor_energy = ti.field(float, shape=())
 
     # ------------------------------------------------------------ per-element physics
     @ti.func
@@ -159,10 +167,20 @@ class Solver:
         m.sg_f[s] = -0.5 * m.sg_p[s] * ti.Vector([e[1], -e[0]]) + 0.5 * e.norm() * m.sg_tr[s]
 
     @ti.func
+    def external_force(self, i):
+        """Gravity, pressures and platen forces on node i (from the last evaluation)."""
+        m = self.m
+        fe = m.mass_real[i] * m.gravity[None]
+        for q in range(m.ns_ptr[i], m.ns_ptr[i + 1]):
+            fe += m.sg_f[m.ns_idx[q] >> 1]
+        for q in range(m.np_ptr[i], m.np_ptr[i + 1]):
+            fe += m.pn_force[m.np_idx[q]]
+        return fe
+
+    @ti.func
     def node(self, i, dt, alpha):
         m = self.m
         fi = ti.Vector([0.0, 0.0])
-        fe = m.mass_real[i] * m.gravity[None]
         for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
             fi += m.zf[m.nz_idx[q]]
         for q in range(m.nc_ptr[i], m.nc_ptr[i + 1]):
@@ -171,10 +189,7 @@ class Solver:
             if k & 1 == 0:
                 g = -g
             fi += g
-        for q in range(m.ns_ptr[i], m.ns_ptr[i + 1]):
-            fe += m.sg_f[m.ns_idx[q] >> 1]
-        for q in range(m.np_ptr[i], m.np_ptr[i + 1]):
-            fe += m.pn_force[m.np_idx[q]]
+        fe = self.external_force(i)
         f = fi + fe
         m.f[i] = f
         v0 = m.v[i]
@@ -224,27 +239,103 @@ class Solver:
             m.plat_level[k] += m.plat_vel[k] * dt
 
     # ------------------------------------------------------------ launch strategies
+    @ti.func
+    def serial_step(self, dt, alpha):
+        """One whole step as serial loops (inside a kernel that runs many)."""
+        m = self.m
+        step = ti.cast(m.step_count[None], ti.i32)
+        for z in range(m.Z):
+            self.zone(z)
+        for c in range(m.C):
+            self.contact(c, dt, step)
+        for p in range(m.P):
+            self.platen_node(p, dt)
+        for s in range(m.S):
+            self.segment(s)
+        for i in range(m.N):
+            self.node(i, dt, alpha)
+        self.platen_totals()
+        self.platen_motion(dt)
+        m.step_count[None] += 1
+
     @ti.kernel
     def advance_serial(self, n: ti.i32):
-        m = self.m
-        dt = m.dt[None]
+        dt = self.m.dt[None]
         alpha = self.alpha
         ti.loop_config(serialize=True)
         for _ in range(n):
-            step = ti.cast(m.step_count[None], ti.i32)
-            for z in range(m.Z):
-                self.zone(z)
-            for c in range(m.C):
-                self.contact(c, dt, step)
-            for p in range(m.P):
-                self.platen_node(p, dt)
-            for s in range(m.S):
-                self.segment(s)
-            for i in range(m.N):
-                self.node(i, dt, alpha)
-            self.platen_totals()
-            self.platen_motion(dt)
-            m.step_count[None] += 1
+            self.serial_step(dt, alpha)
+
+    @ti.func
+    def count_failed(self):
+        m = self.m
+        n = 0
+        for c in range(m.C):
+            if m.state[c] != INTACT:
+                n += 1
+        return n
+
+    @ti.func
+    def unbalanced_ratio(self):
+        """Sum over free nodes of |net force| / sum of the magnitudes of the forces on them
+        (serial loop: the same sum order on every backend and launch mode)."""
+        m = self.m
+        num, den = 0.0, 0.0
+        for i in range(m.N):
+            if m.fix[i] == 0:
+                mag = (m.mass_real[i] * m.gravity[None]).norm()
+                for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
+                    mag += m.zf[m.nz_idx[q]].norm()
+                for q in range(m.nc_ptr[i], m.nc_ptr[i + 1]):
+                    mag += m.cf[m.nc_idx[q] >> 1].norm()
+                for q in range(m.ns_ptr[i], m.ns_ptr[i + 1]):
+                    mag += m.sg_f[m.ns_idx[q] >> 1].norm()
+                for q in range(m.np_ptr[i], m.np_ptr[i + 1]):
+                    mag += m.pn_force[m.np_idx[q]].norm()
+                num += m.f[i].norm()
+                den += mag
+        r = 0.0
+        if den > 0.0:
+            r = num / den
+        return r
+
+    @ti.kernel
+    def _unbalanced_kernel(self) -> float:
+        r = 0.0
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            r = self.unbalanced_ratio()
+        return r
+
+    @ti.kernel
+    def _relax_serial(self, ratio: float, max_steps: ti.i32, chunk: ti.i32, watch: ti.i32,
+                      load_floor: float) -> ti.i32:
+        """``relax`` in one launch: chunks of steps until the ratio is below ``ratio`` and (with
+        ``watch``) no contact failed during the chunk, or ``max_steps``, or the mean platen load
+        is below ``load_floor``."""
+        m = self.m
+        dt = self.m.dt[None]
+        alpha = self.alpha
+        done = 0
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            failed = self.count_failed()
+            while done < max_steps:
+                k = ti.min(chunk, max_steps - done)
+                for _j in range(k):
+                    self.serial_step(dt, alpha)
+                done += k
+                now = failed
+                if watch:
+                    now = self.count_failed()
+                if now == failed and self.unbalanced_ratio() < ratio:
+                    break
+                if m.n_platens == 2:
+                    load = 0.5 * (m.plat_force[0].dot(m.plat_normal[0]) + m.plat_force[1].dot(m.plat_normal[1]))
+                    if load < load_floor:
+                        break
+                failed = now
+        return done
 
     @ti.kernel
     def step_parallel(self):
@@ -268,6 +359,97 @@ class Solver:
             self.platen_motion(dt)
             m.step_count[None] += 1
 
+    # ------------------------------------------------------------ quasi-static predictor
+    @ti.kernel
+    def mark_equilibrium(self, take_increment: ti.i32):
+        """Remember the current (relaxed) state as the start of the next increment; with
+        ``take_increment``, first keep the displacement since the last mark (nodes and platens)
+        as the shape that ``predict`` scales."""
+        m = self.m
+        for i in range(m.N):
+            if take_increment:
+                self.dx_pred[i] = m.x[i] - self.x_eq[i]
+            self.x_eq[i] = m.x[i]
+        for k in range(m.n_platens):
+            if take_increment:
+                self.dl_pred[k] = m.plat_level[k] - self.level_eq[k]
+            self.level_eq[k] = m.plat_level[k]
+
+    @ti.kernel
+    def predict(self, scale: float):
+        """Jump every free node and the platens by ``scale`` times the increment kept by
+        ``mark_equilibrium`` (a secant predictor of the next quasi-static increment).
+
+        The jump is one evaluation of the contacts and platens with the velocity that makes it
+        (so incremental shear and platen friction see it), after which the model is at rest.
+        Energy: the external work of the jump is the trapezoidal rule over it; the work the
+        unbalanced force would have done along the jump, 1/2 (f_net before + f_net after) . du,
+        and the kinetic energy left are booked as damping dissipation (a dynamic path would have
+        turned them into motion that the damping removes); their sum is kept in
+        ``predictor_energy``. In the elastic range the jumped state is the equilibrium of the
+        next increment up to the geometric nonlinearity, so the relaxation after it is short."""
+        m = self.m
+        dt = m.dt[None]
+        ti.loop_config(serialize=True)
+        for _ in range(1):
+            step = ti.cast(m.step_count[None], ti.i32)
+            f_before = ti.Vector([0.0, 0.0])
+            for k in range(m.n_platens):
+                f_before[k] = m.plat_force[k].dot(m.plat_normal[k])
+            booked = 0.0
+            for i in range(m.N):
+                held = ti.Vector([m.fix[i] & 1, (m.fix[i] >> 1) & 1])
+                du = scale * self.dx_pred[i]
+                v = m.v[i]
+                for d in ti.static(range(2)):
+                    if held[d]:  # a held velocity component keeps its value and moves with it
+                        du[d] = 0.0
+                    else:
+                        e = 0.5 * m.mass[i] * v[d] * v[d]
+                        m.d_damp[i] += e
+                        booked += e
+                        v[d] = du[d] / dt
+                self.fe0[i] = self.external_force(i)
+                self.du[i] = du
+                self.fnet0[i] = m.f[i]
+                m.x[i] += du
+                m.v[i] = v
+            dl = ti.Vector([0.0, 0.0])
+            for k in range(m.n_platens):
+                dl[k] = scale * self.dl_pred[k]
+                m.plat_level[k] += dl[k]
+            for z in range(m.Z):
+                self.zone(z)
+            for c in range(m.C):
+                self.contact(c, dt, step)
+            for p in range(m.P):
+                self.platen_node(p, dt)
+            for s in range(m.S):
+                self.segment(s)
+            for i in range(m.N):
+                fe1 = self.external_force(i)
+                f1 = fe1
+                for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
+                    f1 += m.zf[m.nz_idx[q]]
+                for q in range(m.nc_ptr[i], m.nc_ptr[i + 1]):
+                    k = m.nc_idx[q]
+                    g = m.cf[k >> 1]
+                    if k & 1 == 0:
+                        g = -g
+                    f1 += g
+                m.f[i] = f1
+                m.w_ext[i] += 0.5 * (self.fe0[i] + fe1).dot(self.du[i])
+                e = 0.5 * (self.fnet0[i] + f1).dot(self.du[i])
+                m.d_damp[i] += e
+                booked += e
+                for d in ti.static(range(2)):
+                    if not (m.fix[i] >> d) & 1:
+                        m.v[i][d] = 0.0
+            self.predictor_energy[None] += booked
+            self.platen_totals()
+            for k in range(m.n_platens):
+                m.plat_work[k] += 0.5 * (f_before[k] + m.plat_force[k].dot(m.plat_normal[k])) * dl[k]
+
     def advance(self, n_steps: int) -> None:
         """Advance ``n_steps`` explicit steps."""
         n_steps = int(n_steps)
@@ -282,10 +464,15 @@ class Solver:
                 self.advance_serial(k)
                 done += k
 
-    def relax(self, ratio: float, max_steps: int, chunk: int = 100, watch_failures: bool = True) -> int:
+    def relax(self, ratio: float, max_steps: int, chunk: int = 100, watch_failures: bool = True,
+              load_floor: float = -math.inf) -> int:
         """Step until the unbalanced force ratio is below ``ratio`` (and, with
-        ``watch_failures``, no contact failed during the last chunk), or ``max_steps``.
-        Returns the number of steps taken."""
+        ``watch_failures``, no contact failed during the last chunk), or ``max_steps``, or the
+        mean load of two platens falls below ``load_floor`` [N/m] (a post-peak collapse that
+        ends the test). Returns the number of steps taken."""
+        if not self.parallel:
+            return int(self._relax_serial(float(ratio), int(max_steps), int(chunk), int(bool(watch_failures)),
+                                          float(load_floor)))
         done = 0
         failed = self.n_failed()
         while done < max_steps:
@@ -294,6 +481,8 @@ class Solver:
             done += k
             now = self.n_failed() if watch_failures else failed
             if now == failed and self.unbalanced_force_ratio() < ratio:
+                break
+            if self.m.n_platens == 2 and 0.5 * (self.platen_load(0) + self.platen_load(1)) < load_floor:
                 break
             failed = now
         return done
@@ -379,30 +568,9 @@ class Solver:
         out["balance_error"] = (e[4] - acc) / e[4] if e[4] != 0 else 0.0
         return {k: float(v) for k, v in out.items()}
 
-    @ti.kernel
-    def _force_magnitudes(self):
-        m = self.m
-        for i in range(m.N):
-            mag = (m.mass_real[i] * m.gravity[None]).norm()
-            for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
-                mag += m.zf[m.nz_idx[q]].norm()
-            for q in range(m.nc_ptr[i], m.nc_ptr[i + 1]):
-                mag += m.cf[m.nc_idx[q] >> 1].norm()
-            for q in range(m.ns_ptr[i], m.ns_ptr[i + 1]):
-                mag += m.sg_f[m.ns_idx[q] >> 1].norm()
-            for q in range(m.np_ptr[i], m.np_ptr[i + 1]):
-                mag += m.pn_force[m.np_idx[q]].norm()
-            m.fmag[i] = mag
-
     def unbalanced_force_ratio(self) -> float:
         """Sum of |net nodal force| over sum of nodal force magnitudes (0 at equilibrium)."""
-        import numpy as np
-        self._force_magnitudes()
-        f = self.m.f.to_numpy()[: self.m.N]
-        fm = self.m.fmag.to_numpy()[: self.m.N]
-        free = self.m.fix.to_numpy()[: self.m.N] == 0
-        den = fm[free].sum()
-        return float(np.linalg.norm(f[free], axis=1).sum() / den) if den > 0 else 0.0
+        return float(self._unbalanced_kernel())
 
     # ------------------------------------------------------------ control
     def set_platen_velocity(self, k: int, v: float):
