@@ -19,8 +19,24 @@ from .loading import Loading, flat_platens
 from .model import Model
 from .solver import Solver
 
-# bytes moved per element and step (f64): see docs/performance.md
-BYTES = {"zone": 12 + 48 + 32 + 24 + 48, "subcontact": 16 + 64 + 32 + 32 + 120 + 56, "node": 16 + 20 + 58 + 8 + 20 + 96}
+# Bytes one step must move per element (f64, i32 indices), each field touched once:
+# zone: 3 node ids 12, 3 positions 48, inverse reference matrix 32, area and Lame constants 24;
+# sub-contact: 4 node ids 16, 4 positions 64, 2 reference positions 32, 2 velocities 32, 14 scalars
+#   and the state read 116, 4 scalars and the force written 48;
+# node: force sum read and cleared 32, 2 masses 16, fixity 4, pressure/platen CSR pointers 16,
+#   position and velocity read and written 64, net force written 16, work and damping accumulators 32.
+# The parallel launch gathers instead of summing: zones also write their corner forces (48) and
+# every node reads its zone and contact forces with their CSR indices (20 B per reference) and
+# two more pointers, without the force sum.
+BYTES = {"zone": 12 + 48 + 32 + 24, "subcontact": 16 + 64 + 32 + 32 + 116 + 48, "node": 32 + 16 + 4 + 16 + 64 + 16 + 32}
+
+
+def bytes_per_step(model, parallel: bool) -> int:
+    """Modelled memory traffic of one step (see ``BYTES``)."""
+    n = BYTES["zone"] * model.Z + BYTES["subcontact"] * model.C + BYTES["node"] * model.N
+    if parallel:
+        n += 48 * model.Z + (16 - 32) * model.N + 20 * (3 * model.Z + 2 * model.C)
+    return n
 
 
 def build_model(n_grains: int, seed: int = 0, zone_edge=None, lloyd_iterations: int = 5):
@@ -42,7 +58,7 @@ def phase_times(model, solver, steps: int) -> dict:
         ti.loop_config(serialize=True)
         for _ in range(n):
             for z in range(m.Z):
-                s.zone(z)
+                s.zone_scatter(z)
 
     @ti.kernel
     def contacts(n: ti.i32):
@@ -50,13 +66,16 @@ def phase_times(model, solver, steps: int) -> dict:
         for _ in range(n):
             for c in range(m.C):
                 s.contact(c, 1.0, 0)
+                s.fsum[m.ca[c]] -= m.cf[c]
+            for c in range(m.C):
+                s.fsum[m.cb[c]] += m.cf[c]
 
     @ti.kernel
     def nodes(n: ti.i32):
         ti.loop_config(serialize=True)
         for _ in range(n):
             for i in range(m.N):
-                s.node(i, 0.0, 0.8)  # dt = 0: forces gathered, state unchanged
+                s.node_scattered(i, 0.0, 0.8)  # dt = 0: forces summed, state unchanged
 
     @ti.kernel
     def boundary(n: ti.i32):
@@ -93,9 +112,9 @@ def bench(n_grains: int, steps: int, arch="cpu", precision="f64", threads=None, 
     ti.sync()
     wall = time.perf_counter() - t
     st = wall / steps
-    nbytes = BYTES["zone"] * model.Z + BYTES["subcontact"] * model.C + BYTES["node"] * model.N
+    nbytes = bytes_per_step(model, solver.parallel)
     if precision == "f32":
-        nbytes = int(nbytes * 0.6)
+        nbytes = int(nbytes * 0.6)  # floats halve, indices and flags stay: about 0.6 of the f64 traffic
     res = {"grains": asm.n_grains, "zones": model.Z, "nodes": model.N, "subcontacts": model.C, "steps": steps,
            "wall_s": wall, "step_time_s": st, "subcontact_updates_per_s": model.C / st,
            "zone_updates_per_s": model.Z / st, "grain_steps_per_s": asm.n_grains / st,

@@ -50,11 +50,15 @@ class Solver:
             ti.Vector.field(2, dtype=float, shape=max(model.N, 1)) for _ in range(5))
         self.level_eq, self.dl_pred = ti.field(float, shape=2), ti.field(float, shape=2)
         self.predictor_energy = ti.field(float, shape=())
+        # nodal sums of zone and contact forces (serial launch scatters into them; always zero
+        # between steps)
+        self.fsum = ti.Vector.field(2, dtype=float, shape=max(model.N, 1))
 
     # ------------------------------------------------------------ per-element physics
     @ti.func
-    def zone(self, z):
-        """Corner forces of zone z (laws.elastic, written out in scalars: this is the hot loop)."""
+    def zone_corner_forces(self, z):
+        """Forces of zone z on its corners 1 and 2 (corner 0 gets -(f1 + f2)): co-rotational CST
+        (laws.elastic) written out in scalars, the hot loop."""
         m = self.m
         n0, n1, n2 = m.zn[z][0], m.zn[z][1], m.zn[z][2]
         x0 = m.x[n0]
@@ -79,9 +83,25 @@ class Solver:
         A = m.area0[z]
         f1 = -A * ti.Vector([P00 * B[0, 0] + P01 * B[0, 1], P10 * B[0, 0] + P11 * B[0, 1]])
         f2 = -A * ti.Vector([P00 * B[1, 0] + P01 * B[1, 1], P10 * B[1, 0] + P11 * B[1, 1]])
+        return f1, f2
+
+    @ti.func
+    def zone(self, z):
+        """Corner forces of zone z into ``zf`` (gathered by the nodes: parallel launch)."""
+        m = self.m
+        f1, f2 = self.zone_corner_forces(z)
         m.zf[3 * z] = -(f1 + f2)
         m.zf[3 * z + 1] = f1
         m.zf[3 * z + 2] = f2
+
+    @ti.func
+    def zone_scatter(self, z):
+        """Corner forces of zone z added to the nodal sums (serial launch: no race, fixed order)."""
+        m = self.m
+        f1, f2 = self.zone_corner_forces(z)
+        self.fsum[m.zn[z][0]] -= f1 + f2
+        self.fsum[m.zn[z][1]] += f1
+        self.fsum[m.zn[z][2]] += f2
 
     @ti.func
     def zone_state(self, z):
@@ -178,7 +198,9 @@ class Solver:
         return fe
 
     @ti.func
-    def node(self, i, dt, alpha):
+    def internal_force(self, i):
+        """Zone and contact forces on node i gathered through the CSR indices (deterministic on
+        any thread count)."""
         m = self.m
         fi = ti.Vector([0.0, 0.0])
         for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
@@ -189,6 +211,22 @@ class Solver:
             if k & 1 == 0:
                 g = -g
             fi += g
+        return fi
+
+    @ti.func
+    def node(self, i, dt, alpha):
+        self.node_update(i, self.internal_force(i), dt, alpha)
+
+    @ti.func
+    def node_scattered(self, i, dt, alpha):
+        fi = self.fsum[i]
+        self.fsum[i] = ti.Vector([0.0, 0.0])
+        self.node_update(i, fi, dt, alpha)
+
+    @ti.func
+    def node_update(self, i, fi, dt, alpha):
+        """Damped central-difference update of node i under internal force ``fi``."""
+        m = self.m
         fe = self.external_force(i)
         f = fi + fe
         m.f[i] = f
@@ -245,15 +283,18 @@ class Solver:
         m = self.m
         step = ti.cast(m.step_count[None], ti.i32)
         for z in range(m.Z):
-            self.zone(z)
+            self.zone_scatter(z)
         for c in range(m.C):
             self.contact(c, dt, step)
+            self.fsum[m.ca[c]] -= m.cf[c]
+        for c in range(m.C):  # second pass: each node sums in the order it gathers (bit-identical)
+            self.fsum[m.cb[c]] += m.cf[c]
         for p in range(m.P):
             self.platen_node(p, dt)
         for s in range(m.S):
             self.segment(s)
         for i in range(m.N):
-            self.node(i, dt, alpha)
+            self.node_scattered(i, dt, alpha)
         self.platen_totals()
         self.platen_motion(dt)
         m.step_count[None] += 1
@@ -281,6 +322,8 @@ class Solver:
         (serial loop: the same sum order on every backend and launch mode)."""
         m = self.m
         num, den = 0.0, 0.0
+        for z in range(m.Z):  # the serial step scatters: refresh the per-zone forces
+            self.zone(z)
         for i in range(m.N):
             if m.fix[i] == 0:
                 mag = (m.mass_real[i] * m.gravity[None]).norm()
@@ -428,15 +471,7 @@ class Solver:
                 self.segment(s)
             for i in range(m.N):
                 fe1 = self.external_force(i)
-                f1 = fe1
-                for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
-                    f1 += m.zf[m.nz_idx[q]]
-                for q in range(m.nc_ptr[i], m.nc_ptr[i + 1]):
-                    k = m.nc_idx[q]
-                    g = m.cf[k >> 1]
-                    if k & 1 == 0:
-                        g = -g
-                    f1 += g
+                f1 = fe1 + self.internal_force(i)
                 m.f[i] = f1
                 m.w_ext[i] += 0.5 * (self.fe0[i] + fe1).dot(self.du[i])
                 e = 0.5 * (self.fnet0[i] + f1).dot(self.du[i])

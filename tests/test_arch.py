@@ -154,15 +154,18 @@ def test_lifetime_longer_for_shorter_microcracks():
     """Charles law: smaller initial cracks grow slower (v ~ (K/K_Ic)^n, K ~ sqrt(a)):
     the lifetime of the same arch rises as a0 falls."""
     lives = []
-    for a0 in (0.1, 0.025):
+    # measured (seed 0): a0 = 0.1 m breaks under its own weight (lifetime 0), 0.07 3.3e12 s, 0.05 2.5e13 s,
+    # 0.025 1.8e16 s
+    for a0 in (0.05, 0.025):
         sc = Arch(resolution=1.5, options={**SMALL, "mode": "lifetime", "gravity_m_s2": 196.0, "a0_mean_m": a0,
                                            "checkpoint_every_s": 0, "relax_steps": 10000, "collapse_steps": 20000,
-                                           "t_max_s": 1e12})
+                                           "t_max_s": 1e17})
         s = sc.run(out=None, progress=False)
         assert s["a0_mean_realised_m"] == pytest.approx(a0, rel=0.3)
         assert s["initial_crack_ratio_C"] == pytest.approx(2 * a0 / s["mean_subcontact_length_m"])
         lives.append(s)
     assert not lives[0]["censored"]
+    # lifetime_s of a censored run is the horizon: a lower bound, so the check holds either way
     assert lives[1]["lifetime_s"] > 10 * lives[0]["lifetime_s"] > 0
 
 

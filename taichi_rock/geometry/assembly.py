@@ -13,6 +13,7 @@ import numpy as np
 
 from ..params import ParameterError, Rock
 from .minerals import assign_minerals
+from .ordering import hilbert_order
 from .tessellation import cell_pieces, lloyd_cells, seed_count
 from .topology import Tessellation, from_polygons
 from .zoning import boundary_points, triangulate_grain
@@ -108,6 +109,8 @@ def tessellate(specimen, d1: float, seed: int, lloyd_iterations: int = 20, colla
     for attempt in range(2):
         rng = np.random.default_rng(seed)
         cells = cell_pieces(lloyd_cells(specimen.polygon, n, rng, lloyd_iterations, size_function))
+        # grains in Hilbert-curve order: neighbours in the specimen are neighbours in memory
+        cells = [cells[i] for i in hilbert_order(np.array([[c.centroid.x, c.centroid.y] for c in cells]))]
         tess = from_polygons(cells, specimen, collapse_fraction * (d1 if size_function is None else
                                                                    _min_size(specimen, size_function)))
         if not correct_edge_length or size_function is not None:
