@@ -12,7 +12,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-from taichi_rock import io, rocks, runtime, vtu
+from taichi_rock import RESULTS_VERSION, io, rocks, runtime, vtu
 from taichi_rock.gap import effects as gap_effects
 from taichi_rock.params import ParameterError, Rock, SolverSettings, _check_range
 
@@ -136,6 +136,7 @@ class Scenario:
     def write(self, out, summary: dict, curves: dict):
         out = pathlib.Path(out)
         io.write_curves(out / "curves.csv", curves)
+        summary.setdefault("results_version", RESULTS_VERSION)  # which numbering/protocol made these numbers
         io.write_json(out / "summary.json", summary)
 
     # ------------------------------------------------------------ snapshots

@@ -10,6 +10,7 @@ loading and say what the load means (a stress, a tensile strength, a toughness).
 """
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -74,6 +75,10 @@ class PlatenTest(Scenario):
         self.init_runtime()
         t_start = time.time()
         o = self.opts
+        if self.precision == "f32" and o["equilibrium_ratio"] > 0:
+            print("warning: f32 round-off keeps the unbalanced force ratio above ~1e-4, so every increment runs to "
+                  "max_relax_steps and contacts fail early (coarse Coconino UCS: peak ~18 % low after >900,000 "
+                  "steps, docs/performance.md); use f64 for quasi-static tests", file=sys.stderr)
         asm, loading, self.length_m, self.width_m, lateral = self.build()
         t_build = time.time() - t_start
         model = Model(asm, loading, self.settings)

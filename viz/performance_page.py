@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from taichi_rock.solver import PARALLEL_THRESHOLD_NODES
 from viz.plots import _save
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -63,6 +64,11 @@ def run_main_job() -> dict:
             "poisson_ratio": s["poisson_ratio"], "stopped_by": s["stopped_by"]}
 
 
+def auto_runs(res) -> list:
+    """Per size, the run with the launch the solver chooses by itself."""
+    return [r for r in res["runs"] if r["launch"] == ("parallel" if r["nodes"] >= PARALLEL_THRESHOLD_NODES else "serial")]
+
+
 def fit_exponent(grains, step_time) -> float:
     return float(np.polyfit(np.log(grains), np.log(step_time), 1)[0])
 
@@ -92,8 +98,8 @@ def figures(res, folder) -> list:
     folder = pathlib.Path(folder)
     out = []
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.6), dpi=130)
-    for launch, sty in (("serial", "ko-"), ("parallel", "bs--")):
-        rs = [r for r in res["runs"] if r["launch"] == launch]
+    for launch, sty in (("serial", "ko-"), ("parallel", "bs--"), ("automatic", "g^:")):
+        rs = auto_runs(res) if launch == "automatic" else [r for r in res["runs"] if r["launch"] == launch]
         if not rs:
             continue
         g = np.array([r["grains"] for r in rs])
@@ -148,6 +154,12 @@ def markdown(res) -> str:
         g = [r["grains"] for r in ser]
         lines += ["", f"Step time vs grains, serial launch, {min(g):,} to {max(g):,} grains: fitted exponent "
                       f"**{fit_exponent(g, [r['step_time_s'] for r in ser]):.2f}**."]
+    auto = auto_runs(res)
+    if len(auto) > 1:
+        g = [r["grains"] for r in auto]
+        lines += [f"Automatic launch (what `Solver` picks: parallel from {PARALLEL_THRESHOLD_NODES:,} nodes), "
+                  f"{min(g):,} to {max(g):,} grains: exponent "
+                  f"**{fit_exponent(g, [r['step_time_s'] for r in auto]):.2f}**."]
     par = [r for r in res["runs"] if r["launch"] == "parallel"]
     if len(par) > 1:
         g = [r["grains"] for r in par]
@@ -177,11 +189,15 @@ def main(argv=None) -> int:
     p.add_argument("--main-job", action="store_true", help="also time the README's main job")
     p.add_argument("--no-peer", action="store_true", help="skip the YADE peer")
     p.add_argument("--out", default=str(ROOT / "docs"))
+    p.add_argument("--from-json", default=None, help="redraw the page from a saved performance_measured.json")
     a = p.parse_args(argv)
-    sizes = a.grains or [1000, 3000, 10000, 30000, 100000]
-    res = measure(sizes, a.parallel_from, a.main_job, not a.no_peer)
     out = pathlib.Path(a.out)
-    (out / "performance_measured.json").write_text(json.dumps(res, indent=1))
+    if a.from_json:
+        res = json.loads(pathlib.Path(a.from_json).read_text())
+    else:
+        sizes = a.grains or [1000, 3000, 10000, 30000, 100000]
+        res = measure(sizes, a.parallel_from, a.main_job, not a.no_peer)
+        (out / "performance_measured.json").write_text(json.dumps(res, indent=1))
     figures(res, out / "figures")
     (out / "performance_measured.md").write_text(markdown(res))
     print(f"wrote {out / 'performance_measured.md'}")

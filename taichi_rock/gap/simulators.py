@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from .. import calibrate, io, rocks
+from .. import RESULTS_VERSION, calibrate, io, rocks
 from ..params import ParameterError
 from . import effects as fx
 from .data import OBSERVABLES, condition_key
@@ -34,7 +34,8 @@ RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "c
 
 
 def _digest(obj) -> str:
-    return hashlib.sha1(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    """Short digest of ``obj`` and of the results version (a new version never reuses old runs)."""
+    return hashlib.sha1(json.dumps([RESULTS_VERSION, obj], sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
 def _point_key(p):
