@@ -267,6 +267,9 @@ add(S, "option out of range (`ucs`, `platen_friction_deg = 95`)",
 add(S, "option that is not a number (`ucs`, `width_m = 'wide'`)",
     lambda t: UniaxialCompression(rock="coconino", options={"width_m": "wide"}),
     r"option width_m must be a number, got 'wide'")
+add(S, "text option outside its choices (`ucs`, `predictor = 'secant'`)",
+    lambda t: UniaxialCompression(rock="coconino", options={"predictor": "secant"}),
+    r"option predictor = 'secant' must be one of elastic, off")
 add(S, "negative confining pressure (`triaxial`, `confining_pa = -5e6`)",
     lambda t: TriaxialCompression(rock="coconino", options={"confining_pa": -5e6}),
     r"option confining_pa = -5000000\.0 Pa is outside its valid range \[0, inf[\])] Pa")
