@@ -173,7 +173,7 @@ def test_lifetime_longer_for_shorter_microcracks():
 def test_lifetime_stop_and_resume_is_bit_for_bit(tmp_path):
     """A lifetime run stopped after 5 creep steps and resumed from its checkpoint writes the
     same curves as the uninterrupted run (CPU, deterministic)."""
-    opts = {**SMALL, "mode": "lifetime", "gravity_m_s2": 196.0, "a0_mean_m": 0.05, "relax_steps": 10000,
+    opts = {**SMALL, "mode": "lifetime", "gravity_m_s2": 196.0, "a0_mean_m": 0.03, "relax_steps": 10000,
             "collapse_steps": 20000, "t_max_s": 10.0, "checkpoint_every_s": 0}
     Arch(resolution=1.5, options=opts).run(out=tmp_path / "whole", progress=False)
     with pytest.raises(KeyboardInterrupt, match="stopped at creep step 5"):
