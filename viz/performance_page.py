@@ -7,7 +7,7 @@ Runs on this machine, one after the other (nothing else should run meanwhile):
   ``--parallel-from`` grains on, parallel top-level loops), with the phase split;
 * the peer, YADE bonded spheres on 2 threads (``yade -j2 -n -x ../shared/peer/yade_bonded.py``),
   if ``yade`` is on the PATH;
-* optionally the README's main job (``--main-job``): ``taichi-rock run ucs --rock coconino``.
+* optionally the README's main job (``--main-job``): ``taichi-rock run ucs --rock coconino --render``.
 
 Writes ``docs/performance_measured.json``, ``docs/performance_measured.md`` and two figures
 (throughput and step time vs model size, log-log with the fitted exponent; phase split).
@@ -55,8 +55,8 @@ def run_peer(script=PEER, nx: int = 60, steps: int = 1000) -> dict | None:
 def run_main_job() -> dict:
     out = pathlib.Path(tempfile.mkdtemp(prefix="main_job_"))
     t = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "taichi_rock.cli", "run", "ucs", "--rock", "coconino", "--out", str(out)],
-                   check=True, capture_output=True)
+    subprocess.run([sys.executable, "-m", "taichi_rock.cli", "run", "ucs", "--rock", "coconino", "--out", str(out),
+                    "--render"], check=True, capture_output=True)
     wall = time.perf_counter() - t
     s = json.loads((out / "summary.json").read_text())
     return {"wall_s_incl_start": wall, "wall_time_s": s["wall_time_s"], "steps": s["steps"],
@@ -174,8 +174,9 @@ def markdown(res) -> str:
                       f"**{best / peer['interaction_updates_per_s']:.1f} x** YADE."]
     mj = res.get("main_job")
     if mj:
-        lines += ["", f"Main job (`taichi-rock run ucs --rock coconino`): {mj['steps']:,} steps, "
-                      f"**{mj['wall_time_s']:.1f} s** wall ({mj['wall_s_incl_start']:.1f} s with interpreter start), "
+        lines += ["", f"Main job (`taichi-rock run ucs --rock coconino --render`): {mj['steps']:,} steps, "
+                      f"**{mj['wall_time_s']:.1f} s** wall for the run ({mj['wall_s_incl_start']:.1f} s with interpreter "
+                      f"start and the pictures), "
                       f"peak {mj['peak_stress_mpa']:.2f} MPa, E {mj['youngs_gpa']:.2f} GPa, "
                       f"nu {mj['poisson_ratio']:.3f}, stopped by {mj['stopped_by']}."]
     lines += ["", "![throughput](figures/throughput_vs_size.png)", "", "![phases](figures/step_breakdown.png)", ""]
