@@ -1,8 +1,9 @@
 """Platen-loaded lab tests: the shared loading loop of UCS, triaxial, Brazilian and CSTBD.
 
 The platens move towards each other by a small increment (``sample_every`` steps at
-``axial_strain_per_step``; with ``predictor``, every increment after the first is a jump of
-the whole model to the secant prediction of the last one, see ``Solver.predict``), then are held while the model relaxes to equilibrium
+``axial_strain_per_step``; with ``predictor=elastic``, every increment after the first is a
+jump of the whole model by the last failure-free increment, scaled: ``Solver.predict``), then
+are held while the model relaxes to equilibrium
 (unbalanced force ratio below ``equilibrium_ratio`` and no contact failing), then one
 sample is recorded. The run stops once the load has dropped ``post_peak_drop`` below the
 peak or the strain is ``post_peak_strain`` past it. Subclasses build the specimen and its

@@ -45,9 +45,8 @@ class Solver:
             self.parallel = bool(s.parallel)
         self.energy_out = ti.field(float, shape=8)
         # quasi-static predictor (``mark_equilibrium`` / ``predict``): the last equilibrium
-        # state, the increment to scale, and scratch of the jump
-        self.x_eq, self.dx_pred, self.du, self.fe0, self.fnet0 = (
-            ti.Vector.field(2, dtype=float, shape=max(model.N, 1)) for _ in range(5))
+        # state and the increment it scales
+        self.x_eq, self.dx_pred = (ti.Vector.field(2, dtype=float, shape=max(model.N, 1)) for _ in range(2))
         self.level_eq, self.dl_pred = ti.field(float, shape=2), ti.field(float, shape=2)
         self.predictor_energy = ti.field(float, shape=())
         # nodal sums of zone and contact forces (serial launch scatters into them; always zero
@@ -373,19 +372,16 @@ class Solver:
                     now = self.count_failed()
                 if now == failed and self.unbalanced_ratio() < ratio:
                     break
-                if m.n_platens == 2:
-                    load = 0.5 * (m.plat_force[0].dot(m.plat_normal[0]) + m.plat_force[1].dot(m.plat_normal[1]))
-                    if load < load_floor:
-                        break
+                if m.n_platens == 2 and self.mean_platen_load() < load_floor:
+                    break
                 failed = now
         return done
 
-    @ti.kernel
-    def step_parallel(self):
+    @ti.func
+    def element_forces(self, dt, step):
+        """Zone, contact, platen and pressure forces into their per-element arrays (top-level
+        loops when called at a kernel's top level: the parallel launch)."""
         m = self.m
-        dt = m.dt[None]
-        alpha = self.alpha
-        step = ti.cast(m.step_count[None], ti.i32)
         for z in range(m.Z):
             self.zone(z)
         for c in range(m.C):
@@ -394,6 +390,19 @@ class Solver:
             self.platen_node(p, dt)
         for s in range(m.S):
             self.segment(s)
+
+    @ti.func
+    def mean_platen_load(self):
+        m = self.m
+        return 0.5 * (m.plat_force[0].dot(m.plat_normal[0]) + m.plat_force[1].dot(m.plat_normal[1]))
+
+    @ti.kernel
+    def step_parallel(self):
+        m = self.m
+        dt = m.dt[None]
+        alpha = self.alpha
+        step = ti.cast(m.step_count[None], ti.i32)
+        self.element_forces(dt, step)
         for i in range(m.N):
             self.node(i, dt, alpha)
         ti.loop_config(serialize=True)
@@ -418,10 +427,20 @@ class Solver:
                 self.dl_pred[k] = m.plat_level[k] - self.level_eq[k]
             self.level_eq[k] = m.plat_level[k]
 
+    @ti.func
+    def jump(self, i, scale):
+        """Displacement of node i in the predictor's jump (held velocity components: none)."""
+        m = self.m
+        du = scale * self.dx_pred[i]
+        for d in ti.static(range(2)):
+            if (m.fix[i] >> d) & 1:
+                du[d] = 0.0
+        return du
+
     @ti.kernel
     def predict(self, scale: float):
         """Jump every free node and the platens by ``scale`` times the increment kept by
-        ``mark_equilibrium`` (a secant predictor of the next quasi-static increment).
+        ``mark_equilibrium`` (the elastic predictor of the next quasi-static increment).
 
         The jump is one evaluation of the contacts and platens with the velocity that makes it
         (so incremental shear and platen friction see it), after which the model is at rest.
@@ -440,41 +459,32 @@ class Solver:
             for k in range(m.n_platens):
                 f_before[k] = m.plat_force[k].dot(m.plat_normal[k])
             booked = 0.0
-            for i in range(m.N):
-                held = ti.Vector([m.fix[i] & 1, (m.fix[i] >> 1) & 1])
-                du = scale * self.dx_pred[i]
+            for i in range(m.N):  # state before the jump: first halves of the trapezoids
+                du = self.jump(i, scale)
                 v = m.v[i]
                 for d in ti.static(range(2)):
-                    if held[d]:  # a held velocity component keeps its value and moves with it
-                        du[d] = 0.0
-                    else:
-                        e = 0.5 * m.mass[i] * v[d] * v[d]
-                        m.d_damp[i] += e
-                        booked += e
+                    if not (m.fix[i] >> d) & 1:  # a held component keeps its velocity
+                        booked += 0.5 * m.mass[i] * v[d] * v[d]
+                        m.d_damp[i] += 0.5 * m.mass[i] * v[d] * v[d]
                         v[d] = du[d] / dt
-                self.fe0[i] = self.external_force(i)
-                self.du[i] = du
-                self.fnet0[i] = m.f[i]
+                m.w_ext[i] += 0.5 * self.external_force(i).dot(du)
+                e = 0.5 * m.f[i].dot(du)
+                m.d_damp[i] += e
+                booked += e
                 m.x[i] += du
                 m.v[i] = v
             dl = ti.Vector([0.0, 0.0])
             for k in range(m.n_platens):
                 dl[k] = scale * self.dl_pred[k]
                 m.plat_level[k] += dl[k]
-            for z in range(m.Z):
-                self.zone(z)
-            for c in range(m.C):
-                self.contact(c, dt, step)
-            for p in range(m.P):
-                self.platen_node(p, dt)
-            for s in range(m.S):
-                self.segment(s)
-            for i in range(m.N):
+            self.element_forces(dt, step)
+            for i in range(m.N):  # state after it: second halves, then at rest
+                du = self.jump(i, scale)
                 fe1 = self.external_force(i)
                 f1 = fe1 + self.internal_force(i)
                 m.f[i] = f1
-                m.w_ext[i] += 0.5 * (self.fe0[i] + fe1).dot(self.du[i])
-                e = 0.5 * (self.fnet0[i] + f1).dot(self.du[i])
+                m.w_ext[i] += 0.5 * fe1.dot(du)
+                e = 0.5 * f1.dot(du)
                 m.d_damp[i] += e
                 booked += e
                 for d in ti.static(range(2)):
