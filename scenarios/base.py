@@ -84,6 +84,18 @@ def grain_edge_from(r) -> float:
     return d1
 
 
+def grain_sizes_for(rock, resolution):
+    """(d1, d2) from a resolution: 'thesis' (rock preset), 'coarse' (the preset's coarse_grain_edge_m,
+    default 2 x d1, fan zones), 'fine' (half the preset's sizes), or d1 in m (fan zones: d2 None)."""
+    if resolution in (None, "thesis"):
+        return rock.grain_edge_m, rock.zone_edge_m
+    if resolution == "coarse":
+        return rock.coarse_edge_m, None
+    if resolution == "fine":
+        return 0.5 * rock.grain_edge_m, None if rock.zone_edge_m is None else 0.5 * rock.zone_edge_m
+    return grain_edge_from(resolution), None
+
+
 class Scenario:
     name = "scenario"
     description = ""
@@ -123,20 +135,14 @@ class Scenario:
         return {k: o.check(k, given.get(k, o.default)) for k, o in cls.options.items()}
 
     def grain_sizes(self):
-        """(d1, d2) from the resolution: 'thesis' (rock preset), 'coarse' (2 x d1, fan zones), or d1 in m."""
-        r = self.resolution
-        if r in (None, "thesis"):
-            return self.rock.grain_edge_m, self.rock.zone_edge_m
-        if r == "coarse":
-            return 2.0 * self.rock.grain_edge_m, None
-        if r == "fine":
-            return 0.5 * self.rock.grain_edge_m, None if self.rock.zone_edge_m is None else 0.5 * self.rock.zone_edge_m
-        return grain_edge_from(r), None
+        """(d1, d2) of this run: ``grain_sizes_for(rock, resolution)``."""
+        return grain_sizes_for(self.rock, self.resolution)
 
     def write(self, out, summary: dict, curves: dict):
         out = pathlib.Path(out)
         io.write_curves(out / "curves.csv", curves)
         summary.setdefault("results_version", RESULTS_VERSION)  # which numbering/protocol made these numbers
+        summary.setdefault("rock_digest", self.rock.digest())  # a sweep reruns a finished run whose rock changed
         io.write_json(out / "summary.json", summary)
 
     # ------------------------------------------------------------ snapshots

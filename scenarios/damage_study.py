@@ -42,6 +42,13 @@ from taichi_rock.analysis import cli_analyse, confinement, damage, thresholds
 
 LABDATA = pathlib.Path(__file__).resolve().parent.parent / "taichi_rock" / "labdata"
 OK_STOPS = ("post-peak drop", "post-peak strain")
+UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # the pre-peak curve is complete
+
+
+def peak_reached(stopped_by) -> bool:
+    """Whether a run showed its peak: it stopped after it, or went unstable only after it."""
+    return stopped_by in OK_STOPS or str(stopped_by).startswith(UNSTABLE_AFTER_PEAK)
+
 DEFAULT_LEVELS_MPA = (150.0, 200.0, 250.0, 300.0, 400.0)
 ROCK_NAMES = {"ldb": "LdB granite", "coconino": "Coconino sandstone", "kirchberg": "Kirchberg II granite"}
 ORDER = {("ldb", "ucs"): 0, ("ldb", "brazilian"): 1, ("ldb", "cstbd"): 2, ("coconino", "ucs"): 3,
@@ -111,9 +118,9 @@ def analyse_run(folder):
            "thresholds": {}, "series": None}
     compression = scen in ("ucs", "triaxial")
     run["peak"] = float(s["peak_stress_pa"]) if compression else float(s["peak_load_n_per_m"])
-    if run["stopped_by"] not in OK_STOPS:
-        run["excluded"] = (f"stopped_by = {run['stopped_by']!r}: no peak before the strain limit "
-                           f"({o.get('max_axial_strain', '?')}); the 'peak' is the last sample")
+    if not peak_reached(run["stopped_by"]):
+        run["excluded"] = (f"stopped_by = {run['stopped_by']!r}: no peak before the run ended (strain limit "
+                           f"{o.get('max_axial_strain', '?')}); the 'peak' is the last sample")
         return run
     m = run["metrics"]
     if compression:
@@ -413,7 +420,7 @@ def _threshold_tables(groups, tables):
                                         if kk == k) or "-" for k in ("UDEC", "lab")) + " MPa"
             x = "excluded"
             t1.append(f"| {lab} | 0/{len(rs)} (stopped_by {rs[0]['stopped_by']}) | no peak ({pk} MPa at the strain "
-                      f"limit) | {pref} | {x} | {R('ci_ratio', 'UDEC')} | {R('ci_ratio', 'lab')} | {x} | {x} | "
+                      f"limit or at the stop) | {pref} | {x} | {R('ci_ratio', 'UDEC')} | {R('ci_ratio', 'lab')} | {x} | {x} | "
                       f"{R('cd_ratio', 'UDEC')} | {R('cd_ratio', 'lab')} | {x} |")
             t2.append(f"| {lab} | {x} | {R('dn_ci', 'UDEC')} | {x} | {R('dn_cd', 'UDEC')} | {x} | "
                       f"{R('dn_rev', 'UDEC')} |")
@@ -604,7 +611,7 @@ def _summary(runs, study):
                    f"the thesis's ordering DE < Dn < DW there holds in {len(ok)} of {len(tri)} runs.")
     exc = sorted({group_label(r) for r in runs if r["excluded"]})
     if exc:
-        out.append("Excluded (no peak before the strain limit): " + ", ".join(exc) + ".")
+        out.append("Excluded (no peak before the run ended): " + ", ".join(exc) + ".")
     return "\n".join(f"- {x}" for x in out)
 
 
@@ -656,8 +663,8 @@ Every quantity is computed by the existing analysis functions; this page only co
   triaxial tests the deviatoric fraction (s1 - s3)/(s1,peak - s3) is given too.
 - Compression runs go through `cli_analyse.load_results_folder` (axial strain corrected for the penalty
   platen springs) and `cli_analyse.analyse`, i.e. exactly what `taichi-rock analyse DIR` reports.
-- Only the pre-peak samples are used. Runs whose summary says `stopped_by = max_axial_strain` never showed
-  a peak and are excluded (below).
+- Only the pre-peak samples are used. Runs that never showed a peak (`stopped_by = max_axial_strain`, or
+  unstable before the peak) are excluded (below); a run that went unstable only after its peak is used.
 - **Confinement check**: for each Kirchberg II triaxial run, Dn, Nc / N (failed over all contacts, which is
   not normalised at the test's own peak; one seed has the same mesh, hence the same N, at every pressure) and DW are read at common axial stresses s1 by linear interpolation
   at the first upward crossing on the pre-peak curve (`confinement.value_at_stress`); the means per confining

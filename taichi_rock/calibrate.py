@@ -34,7 +34,7 @@ import time
 import numpy as np
 
 from . import io, rocks
-from .params import ParameterError
+from .params import ParameterError, Rock
 
 KNOBS = ("stiffness", "shear_ratio", "tensile", "cohesion", "friction", "grain_scale")
 
@@ -139,9 +139,11 @@ def scaled_preset(d: dict, factors: dict) -> dict:
             if k in c:
                 c[k] = math.degrees(math.atan(min(math.tan(math.radians(c[k])) * f["friction"], 1e3)))
 
-    for k in ("grain_edge_m", "zone_edge_m"):
-        if d.get(k) is not None:
-            d[k] *= f["grain_scale"]
+    if f["grain_scale"] != 1.0:
+        d.setdefault("grain_edge_m", Rock.__dataclass_fields__["grain_edge_m"].default)  # absent: the default d1
+        for k in ("grain_edge_m", "zone_edge_m", "coarse_grain_edge_m"):
+            if d.get(k) is not None:
+                d[k] *= f["grain_scale"]
     for m in d.get("minerals", []):
         for k in ("bulk_modulus_pa", "shear_modulus_pa", "youngs_modulus_pa"):
             if k in m:

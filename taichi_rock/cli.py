@@ -136,7 +136,9 @@ def cmd_list(args):
     for name in rocks.available():
         try:
             r = rocks.load(name)
-            print(f"  {name}: {', '.join(m.name for m in r.minerals)}; d1 = {r.grain_edge_m * 1e3:g} mm; "
+            print(f"  {name}: {', '.join(m.name for m in r.minerals)}; d1 = {r.grain_edge_m * 1e3:g} mm"
+                  f"{'' if r.zone_edge_m is None else f', d2 = {r.zone_edge_m * 1e3:g} mm'}, coarse "
+                  f"{r.coarse_edge_m * 1e3:g} mm; "
                   f"{r.provenance}")
         except Exception as e:  # a preset that is incomplete is listed with its reason
             print(f"  {name}: not usable yet ({e})")

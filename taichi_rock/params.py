@@ -120,11 +120,22 @@ class Rock:
     minerals: tuple
     grain_edge_m: float = 0.002
     zone_edge_m: Optional[float] = None
+    coarse_grain_edge_m: Optional[float] = None  # resolution 'coarse' (fan zones); None: 2 x grain_edge_m
     description: str = ""
     provenance: str = ""
     contact_pairs: tuple = ()  # ((name_a, name_b, ContactParams), ...) explicit overrides
     subcritical: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
+
+    def digest(self) -> str:
+        """Short hash of every parameter (a changed preset file gives another digest)."""
+        import hashlib
+        return hashlib.sha1(repr(self).encode()).hexdigest()[:12]
+
+    @property
+    def coarse_edge_m(self) -> float:
+        """Grain edge of the quick-look resolution 'coarse' (fan zones)."""
+        return 2.0 * self.grain_edge_m if self.coarse_grain_edge_m is None else self.coarse_grain_edge_m
 
     def __post_init__(self):
         if not self.minerals:
@@ -133,6 +144,8 @@ class Rock:
         if self.zone_edge_m is not None:
             _check_range("zone_edge_m", self.zone_edge_m, 0, self.grain_edge_m, lo_open=True,
                          unit="m (zone size must be > 0 and <= grain_edge_m)")
+        if self.coarse_grain_edge_m is not None:
+            _check_range("coarse_grain_edge_m", self.coarse_grain_edge_m, 0, None, lo_open=True, unit="m")
         total = sum(m.volume_fraction for m in self.minerals)
         if abs(total - 1.0) > 1e-6:
             raise ParameterError(f"mineral volume fractions of rock {self.name!r} sum to {total:g}; they must sum to 1")

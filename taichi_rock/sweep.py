@@ -13,6 +13,7 @@ import io
 import json
 import os
 import pathlib
+import sys
 import traceback
 from dataclasses import asdict, dataclass, field
 
@@ -62,6 +63,18 @@ def _client(scheduler, n_workers):
     return Client(cluster), cluster
 
 
+def _rock_changed(spec, summary) -> bool:
+    """True if a finished run recorded a rock digest that the spec's rock no longer has (runs
+    written before digests were recorded are taken as they are)."""
+    if "rock_digest" not in summary:
+        return False
+    from . import rocks
+    try:
+        return rocks.load(spec.rock).digest() != summary["rock_digest"]
+    except Exception:  # an unloadable rock: let the run itself report it
+        return True
+
+
 def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None, retries: int = 2,
               out_root=None, resume: bool = True, table: str | None = None, client=None) -> list:
     """Run every spec through Dask and return one row per spec (``status`` ok / failed / skipped).
@@ -73,7 +86,12 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
         done = out_root is not None and resume and (pathlib.Path(out_root) / s.key() / "summary.json").exists()
         if done:
             with open(pathlib.Path(out_root) / s.key() / "summary.json") as fh:
-                rows[s.key()] = {"status": "skipped (already done)", **json.load(fh), "run": s.key()}
+                old = json.load(fh)
+            if _rock_changed(s, old):
+                print(f"note: rerunning {s.key()}: its rock's parameters changed since it ran", file=sys.stderr)
+                todo.append(s)
+            else:
+                rows[s.key()] = {"status": "skipped (already done)", **old, "run": s.key()}
         else:
             todo.append(s)
     own = client is None

@@ -214,6 +214,9 @@ add(P, "zone size larger than the grain size (`zone_edge_m = 0.003`, `grain_edge
 add(P, "negative grain size",
     lambda t: preset(t, lambda d: d.update(grain_edge_m=-0.002)),
     r"grain_edge_m = -0\.002 m is outside its valid range \(0, inf[\])] m")
+add(P, "negative coarse grain size (`coarse_grain_edge_m = -0.004`)",
+    lambda t: preset(t, lambda d: d.update(coarse_grain_edge_m=-0.004)),
+    r"coarse_grain_edge_m = -0\.004 m is outside its valid range \(0, inf[\])] m")
 add(P, "unknown top-level key (typo `grain_edg_m`)",
     lambda t: preset(t, lambda d: d.update(grain_edg_m=d.pop("grain_edge_m"))),
     r"unknown top-level key\(s\) 'grain_edg_m' \(did you mean 'grain_edge_m'\?\)")

@@ -41,6 +41,15 @@ def test_scaled_preset_applies_every_factor_to_every_mineral_and_pair():
     assert len(r.minerals) == 4 and d["minerals"][0]["contact"] != s["minerals"][0]["contact"]
 
 
+def test_grain_scale_scales_every_grain_size_and_the_default_d1():
+    d, _ = rocks.load_dict("kirchberg")
+    s = cal.scaled_preset(d, {**{k: 1.0 for k in cal.KNOBS}, "grain_scale": 0.5})
+    assert (s["grain_edge_m"], s["zone_edge_m"], s["coarse_grain_edge_m"]) == pytest.approx(
+        (0.5 * d["grain_edge_m"], 0.5 * d["zone_edge_m"], 0.5 * d["coarse_grain_edge_m"]))
+    d.pop("grain_edge_m"), d.pop("zone_edge_m")  # absent: the 2 mm default is scaled
+    assert cal.scaled_preset(d, {**{k: 1.0 for k in cal.KNOBS}, "grain_scale": 0.5})["grain_edge_m"] == 0.001
+
+
 def test_stiffness_factor_scales_elastic_response_exactly():
     """Linear elasticity: all grain moduli and contact stiffnesses x f => every stress x f at
     the same strain. Checked on a coarse specimen under a fixed small platen strain."""

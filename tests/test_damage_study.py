@@ -185,3 +185,13 @@ def test_analyse_run_disc_thresholds_and_exclusion(tmp_path):
     r = ds.analyse_run(_write_run(tmp_path / "brazilian_coconino_s1_coarse", "brazilian", "max_axial_strain"))
     assert r["excluded"] and "max_axial_strain" in r["excluded"]
     assert all(v is None for v in r["metrics"].values())
+
+
+def test_a_run_unstable_only_after_its_peak_is_used_one_unstable_before_is_not(tmp_path):
+    from scenarios import damage_study as ds
+    after = "numerical instability after the peak: node 7 moves 1e-5 m per step"
+    r = ds.analyse_run(_write_run(tmp_path / "brazilian_coconino_s0_coarse", "brazilian", after))
+    assert r["excluded"] is None and r["metrics"]["ci_ratio"] == pytest.approx(40 / 99)
+    r = ds.analyse_run(_write_run(tmp_path / "brazilian_coconino_s1_coarse", "brazilian",
+                                  "numerical instability before the peak: node 7 moves 1e-5 m per step"))
+    assert r["excluded"] and "no peak" in r["excluded"]

@@ -86,3 +86,25 @@ def test_assign_minerals_seeded():
     m1 = assign_minerals(a, [0.25, 0.75], np.random.default_rng(1))
     m2 = assign_minerals(a, [0.25, 0.75], np.random.default_rng(1))
     assert np.array_equal(m1, m2) and m1.sum() == 75
+
+
+@pytest.mark.parametrize("name", ["kirchberg", "ldb"])
+def test_granite_presets_reproduce_the_thesis_mean_contact_length(name):
+    """Sec. 4.5.1 / 4.6.2.1: the mean contact length L_i of the thesis's LdB and Kirchberg II
+    models is 0.3398 mm; the presets' derived grain and zone edges (1.08 / 0.65 mm) must give
+    that mean tributary sub-contact length here (0.3394 mm measured on seeds 0, 1)."""
+    from taichi_rock import rocks
+    r = rocks.load(name)
+    means = [geometry.build(geometry.rectangle(0.03, 0.03), r, seed=s).sc_length.mean() for s in (0, 1)]
+    assert np.mean(means) == pytest.approx(0.3398e-3, rel=0.02)
+    assert r.coarse_edge_m == 0.004  # 'coarse' kept at the quick-look 4 mm
+
+
+def test_coarse_resolution_is_the_presets_or_twice_d1():
+    import scenarios
+    from dataclasses import replace
+    base = rock()
+    assert scenarios.get("ucs")(rock=base, resolution="coarse").grain_sizes() == (0.004, None)
+    own = replace(base, coarse_grain_edge_m=0.005)
+    assert scenarios.get("ucs")(rock=own, resolution="coarse").grain_sizes() == (0.005, None)
+    assert scenarios.get("ucs")(rock=own, resolution="thesis").grain_sizes() == (0.002, None)

@@ -19,6 +19,11 @@ def test_local_cluster_sweep_with_a_failing_run(tmp_path):
     assert (tmp_path / "table.csv").read_text().count("\n") == 5
     again = run_sweep(specs[:3], n_workers=1, out_root=tmp_path)  # resumed: nothing re-run
     assert all(r["status"].startswith("skipped") for r in again)
+    import json  # a finished run whose rock has changed since is run again, not reused
+    f = tmp_path / specs[0].key() / "summary.json"
+    f.write_text(json.dumps({**json.loads(f.read_text()), "rock_digest": "0" * 12}))
+    again = run_sweep(specs[:2], n_workers=1, out_root=tmp_path)
+    assert [r["status"][:7] for r in again] == ["ok", "skipped"]
 
 
 def test_sweep_against_a_scheduler_address():

@@ -67,7 +67,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
                                  f"names {names}")
     pairs = tuple((p["minerals"][0], p["minerals"][1], _contact(p, f"contact pair {p.get('minerals')}"))
                   for p in d.get("contact_pairs", []))
-    known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "minerals", "contact_pairs",
+    known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "coarse_grain_edge_m", "minerals", "contact_pairs",
              "subcritical", "calibration"}
     unknown = set(d) - known
     if unknown:  # a typo would otherwise fall back silently to a default (e.g. grain_edge_m)
@@ -78,6 +78,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
                              f"known: {sorted(known)}")
     return Rock(name=d.get("name", default_name), minerals=minerals,
                 grain_edge_m=d.get("grain_edge_m", 0.002), zone_edge_m=d.get("zone_edge_m"),
+                coarse_grain_edge_m=d.get("coarse_grain_edge_m"),
                 description=d.get("description", ""), provenance=d.get("provenance", ""),
                 contact_pairs=pairs, subcritical=dict(d.get("subcritical", {})),
                 extra={k: v for k, v in d.items() if k not in known or k == "calibration"})
