@@ -114,6 +114,7 @@ def analyse_run(folder):
            "seed": int(s.get("seed", 0)), "resolution": s.get("resolution", "?"),
            "s3_pa": float(s.get("confining_pa", o.get("confining_pa", 0.0)) or 0.0),
            "theta_deg": o.get("theta_deg"), "alpha": o.get("alpha"), "stopped_by": s.get("stopped_by"),
+           "platen_friction_deg": float(o.get("platen_friction_deg", 0.0) or 0.0),
            "n_subcontacts": s.get("n_subcontacts"), "excluded": None, "metrics": {k: None for k in METRICS},
            "thresholds": {}, "series": None}
     compression = scen in ("ucs", "triaxial")
@@ -243,8 +244,10 @@ def build_groups(runs):
 def group_label(r):
     name = {"ucs": "UCS", "triaxial": "triaxial", "brazilian": "Brazilian", "cstbd": "CSTBD"}[r["scenario"]]
     extra = ""
+    if r.get("platen_friction_deg"):
+        extra = f" platen friction {r['platen_friction_deg']:g} deg"
     if r["scenario"] == "triaxial":
-        extra = f" s3={r['s3_pa'] / 1e6:g} MPa"
+        extra += f" s3={r['s3_pa'] / 1e6:g} MPa"
     elif r["scenario"] == "cstbd":
         extra = f" theta={float(r['theta_deg']):g} deg"
         if r.get("alpha") not in (None, 0.3):
