@@ -40,9 +40,10 @@ import numpy as np
 from taichi_rock import io
 from taichi_rock.analysis import cli_analyse, confinement, damage, thresholds
 
+from .platen_test import UNSTABLE_AFTER_PEAK
+
 LABDATA = pathlib.Path(__file__).resolve().parent.parent / "taichi_rock" / "labdata"
 OK_STOPS = ("post-peak drop", "post-peak strain")
-UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # the pre-peak curve is complete
 
 
 def peak_reached(stopped_by) -> bool:
@@ -249,7 +250,7 @@ def group_label(r):
     if r["scenario"] == "triaxial":
         extra += f" s3={r['s3_pa'] / 1e6:g} MPa"
     elif r["scenario"] == "cstbd":
-        extra = f" theta={float(r['theta_deg']):g} deg"
+        extra += f" theta={float(r['theta_deg']):g} deg"
         if r.get("alpha") not in (None, 0.3):
             extra += f" alpha={float(r['alpha']):g}"
     return f"{r['rock']} {name}{extra} [{r['resolution']}]"

@@ -24,6 +24,10 @@ from taichi_rock.solver import NumericalError, Solver
 
 from .base import Option, Progress, Scenario
 
+# how a run that went numerically unstable ends its ``stopped_by`` (before: no summary.json is written)
+UNSTABLE_BEFORE_PEAK = "numerical instability before the peak"
+UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # its pre-peak curve is complete
+
 # below this many grains across, columns of unbreakable grains can lock between the platens
 MIN_GRAINS_ACROSS = 6.0
 
@@ -201,8 +205,8 @@ class PlatenTest(Scenario):
                    **self.reduce(rows, ipk),
                    "failed_contacts": model.failed_counts(), "energy_j_per_m": solver.energies(),
                    "mass_scaling": self.settings.mass_scaling, "arch": self.arch, "precision": self.precision,
-                   "stopped_by": (f"numerical instability {'before' if unstable_before_peak else 'after'} the "
-                                  f"peak: {unstable}") if unstable else
+                   "stopped_by": (f"{UNSTABLE_BEFORE_PEAK if unstable_before_peak else UNSTABLE_AFTER_PEAK}: "
+                                  f"{unstable}") if unstable else
                    "post-peak drop" if rows["load_n_per_m"][-1] < (1 - o["post_peak_drop"]) * peak
                    else "post-peak strain" if ea > eps_peak + o["post_peak_strain"] else "max_axial_strain"}
         self.curves = rows

@@ -140,7 +140,7 @@ def scaled_preset(d: dict, factors: dict) -> dict:
                 c[k] = math.degrees(math.atan(min(math.tan(math.radians(c[k])) * f["friction"], 1e3)))
 
     if f["grain_scale"] != 1.0:
-        d.setdefault("grain_edge_m", Rock.__dataclass_fields__["grain_edge_m"].default)  # absent: the default d1
+        d.setdefault("grain_edge_m", Rock.grain_edge_m)  # absent: the default d1
         for k in ("grain_edge_m", "zone_edge_m", "coarse_grain_edge_m"):
             if d.get(k) is not None:
                 d[k] *= f["grain_scale"]

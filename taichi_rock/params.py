@@ -6,6 +6,7 @@ All values are SI (see the package docstring for conventions).
 """
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Optional
@@ -129,7 +130,6 @@ class Rock:
 
     def digest(self) -> str:
         """Short hash of every parameter (a changed preset file gives another digest)."""
-        import hashlib
         return hashlib.sha1(repr(self).encode()).hexdigest()[:12]
 
     @property

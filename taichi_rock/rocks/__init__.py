@@ -77,7 +77,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
         raise ParameterError(f"rock {d.get('name', default_name)!r}: unknown top-level key(s) {', '.join(hints)}; "
                              f"known: {sorted(known)}")
     return Rock(name=d.get("name", default_name), minerals=minerals,
-                grain_edge_m=d.get("grain_edge_m", 0.002), zone_edge_m=d.get("zone_edge_m"),
+                grain_edge_m=d.get("grain_edge_m", Rock.grain_edge_m), zone_edge_m=d.get("zone_edge_m"),
                 coarse_grain_edge_m=d.get("coarse_grain_edge_m"),
                 description=d.get("description", ""), provenance=d.get("provenance", ""),
                 contact_pairs=pairs, subcritical=dict(d.get("subcritical", {})),
