@@ -117,6 +117,7 @@ class Scenario:
                                  f"({sorted(self.effects)}); those that do: ucs, triaxial, brazilian, cstbd, creep-ucs, "
                                  "creep-cstbd")
         self.opts = gap_effects.apply_options(self.name, self.opts, self.effects)
+        self.rock = gap_effects.apply_rock(self.rock, self.effects)
         self.seed += gap_effects.seed_offset(self.effects)
         self.grain_sizes()  # validate the resolution now, before anything is written to an output folder
         cal = self.rock.extra.get("calibration")

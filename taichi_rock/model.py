@@ -282,8 +282,14 @@ class Model:
         return self.state.to_numpy()[: self.C]
 
     def failed_counts(self) -> dict:
+        """Sub-contacts intact / failed in tension / in shear; with breakable grains also how many of
+        the failed ones are intra-granular (``intra_tension``, ``intra_shear``)."""
         s = self.contact_states()
-        return {"intact": int(np.sum(s == 0)), "tension": int(np.sum(s == 1)), "shear": int(np.sum(s == 2))}
+        out = {"intact": int(np.sum(s == 0)), "tension": int(np.sum(s == 1)), "shear": int(np.sum(s == 2))}
+        intra = self.assembly.intra_subcontacts()
+        if intra.any():
+            out.update(intra_tension=int(np.sum(s[intra] == 1)), intra_shear=int(np.sum(s[intra] == 2)))
+        return out
 
     def zone_stress(self) -> np.ndarray:
         """Cauchy stress of every zone (Z, 2, 2) [Pa], tension positive, at the current state."""

@@ -115,6 +115,37 @@ class Mineral:
 
 
 @dataclass(frozen=True)
+class IntraGranular:
+    """Breakable grains (intra-granular fracture): each grain is cut along ``cuts`` straight chords
+    between its own vertices into bonded sub-grains, joined by intra-granular contacts.
+
+    The thesis's grains are unbreakable; this is an extension (``taichi_rock.gap`` effect
+    ``breakable_grains``). An intra-granular contact of mineral M has M's contact set with the
+    tensile strength and cohesion times ``strength_factor`` (residual strengths and friction
+    unchanged) and both stiffnesses times ``stiffness_factor``: stiff, so that cutting the
+    grains barely changes the elastic response (nodal masses are scaled with stiffness, so
+    stiffer contacts do not shorten the step).
+    """
+    cuts: int = 1
+    strength_factor: float = 2.0
+    stiffness_factor: float = 10.0
+
+    def __post_init__(self):
+        if self.cuts not in (1, 2):
+            raise ParameterError(f"intra_granular.cuts = {self.cuts!r} is outside its valid range {{1, 2}} "
+                                 "(chords per grain: 2 or 3 sub-grains)")
+        _check_range("intra_granular.strength_factor", self.strength_factor, 0, None, lo_open=True)
+        _check_range("intra_granular.stiffness_factor", self.stiffness_factor, 1, None)
+
+    def contact(self, grain_boundary: ContactParams) -> ContactParams:
+        """The intra-granular contact set of a mineral whose grain-boundary set is given."""
+        c, f, k = grain_boundary, float(self.strength_factor), float(self.stiffness_factor)
+        return replace(c, normal_stiffness_pa_per_m=k * c.normal_stiffness_pa_per_m,
+                       shear_stiffness_pa_per_m=k * c.shear_stiffness_pa_per_m,
+                       tensile_strength_pa=f * c.tensile_strength_pa, cohesion_pa=f * c.cohesion_pa)
+
+
+@dataclass(frozen=True)
 class Rock:
     """A rock: its minerals (volume fractions sum to 1), resolution and provenance."""
     name: str
@@ -127,10 +158,15 @@ class Rock:
     contact_pairs: tuple = ()  # ((name_a, name_b, ContactParams), ...) explicit overrides
     subcritical: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
+    intra_granular: Optional[IntraGranular] = None  # None: unbreakable grains (the thesis's model)
 
     def digest(self) -> str:
-        """Short hash of every parameter (a changed preset file gives another digest)."""
-        return hashlib.sha1(repr(self).encode()).hexdigest()[:12]
+        """Short hash of every parameter (a changed preset file gives another digest); a rock
+        with unbreakable grains hashes as before ``intra_granular`` existed."""
+        text = repr(self)
+        if self.intra_granular is None:
+            text = text.replace(", intra_granular=None", "")
+        return hashlib.sha1(text.encode()).hexdigest()[:12]
 
     @property
     def coarse_edge_m(self) -> float:
@@ -152,6 +188,9 @@ class Rock:
         names = [m.name for m in self.minerals]
         if len(set(names)) != len(names):
             raise ParameterError(f"rock {self.name!r} has duplicate mineral names {names}")
+        if self.intra_granular is not None and not isinstance(self.intra_granular, IntraGranular):
+            raise ParameterError(f"rock {self.name!r}: intra_granular must be an IntraGranular, got "
+                                 f"{type(self.intra_granular).__name__}")
 
     def mineral_index(self, name: str) -> int:
         for i, m in enumerate(self.minerals):
@@ -168,6 +207,12 @@ class Rock:
         if i == j:
             return a.contact
         return ContactParams.mean(a.contact, b.contact)
+
+    def intra_contact_for(self, i: int) -> ContactParams:
+        """Intra-granular contact set of mineral i (needs ``intra_granular``)."""
+        if self.intra_granular is None:
+            raise ParameterError(f"rock {self.name!r} has unbreakable grains (no intra_granular table)")
+        return self.intra_granular.contact(self.contact_for(i, i))
 
     def with_contact(self, **changes) -> "Rock":
         """Copy with every mineral's contact set changed (e.g. stiff strong contacts for verification)."""

@@ -66,6 +66,8 @@ def contact_mesh(asm, x, state, fail_step, sn, tau, extra: dict | None = None) -
     cd = {"state": state.astype(np.int32), "inter_mineral": (tm[:, 0] != tm[:, 1]).astype(np.int32),
           "fail_step": fail_step.astype(np.int32), "normal_stress": sn, "shear_stress": tau,
           "contact_type": asm.sc_type.astype(np.int32)}
+    if asm.type_intra is not None and asm.type_intra.any():  # breakable grains
+        cd["intra_granular"] = asm.intra_subcontacts().astype(np.int32)
     for k, v in (extra or {}).items():
         cd[k] = np.asarray(v)
     return meshio.Mesh(pts, [("line", lines)], cell_data={k: [v] for k, v in cd.items()})
@@ -96,6 +98,16 @@ def write_snapshot(folder, stem: str, asm, state: dict) -> dict:
     _atomic_mesh(paths["contacts"], contact_mesh(asm, state["x"], state["state"], state["fail_step"], state["sn"],
                                                  state["tau"], state["extra"]))
     return paths
+
+
+def pvd_entries(folder, kind: str = "contacts") -> list:
+    """[(time, name, path)] of the snapshots listed in ``folder/<kind>.pvd``, in order."""
+    folder = pathlib.Path(folder)
+    p = folder / f"{kind}.pvd"
+    if not p.exists():
+        raise FileNotFoundError(f"{folder} has no {kind}.pvd: run with --out {folder} first")
+    return [(float(d.get("timestep")), d.get("name"), folder / d.get("file"))
+            for d in ET.parse(p).getroot().iter("DataSet")]
 
 
 class Series:

@@ -217,6 +217,18 @@ add(P, "negative grain size",
 add(P, "negative coarse grain size (`coarse_grain_edge_m = -0.004`)",
     lambda t: preset(t, lambda d: d.update(coarse_grain_edge_m=-0.004)),
     r"coarse_grain_edge_m = -0\.004 m is outside its valid range \(0, inf[\])] m")
+add(P, "breakable grains with three cuts (`[intra_granular] cuts = 3`)",
+    lambda t: preset(t, lambda d: d.update(intra_granular={"cuts": 3})),
+    r"intra_granular\.cuts = 3 is outside its valid range \{1, 2\}")
+add(P, "breakable grains with a negative strength factor (`[intra_granular] strength_factor = -1`)",
+    lambda t: preset(t, lambda d: d.update(intra_granular={"strength_factor": -1.0})),
+    r"intra_granular\.strength_factor = -1\.0 is outside its valid range \(0, inf\)")
+add(P, "breakable grains softer than the grain boundaries (`[intra_granular] stiffness_factor = 0.5`)",
+    lambda t: preset(t, lambda d: d.update(intra_granular={"stiffness_factor": 0.5})),
+    r"intra_granular\.stiffness_factor = 0\.5 is outside its valid range \[1, inf\)")
+add(P, "misspelt breakable-grain key (`[intra_granular] strenght_factor = 2`)",
+    lambda t: preset(t, lambda d: d.update(intra_granular={"strenght_factor": 2.0})),
+    r"intra_granular: unknown key\(s\) \['strenght_factor'\]; valid: \['cuts', 'stiffness_factor', 'strength_factor'\]")
 add(P, "unknown top-level key (typo `grain_edg_m`)",
     lambda t: preset(t, lambda d: d.update(grain_edg_m=d.pop("grain_edge_m"))),
     r"unknown top-level key\(s\) 'grain_edg_m' \(did you mean 'grain_edge_m'\?\)")

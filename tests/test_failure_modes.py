@@ -308,3 +308,24 @@ def test_fracture_pattern_coarse_two_angles(tmp_path):
     # theta = 0: the cracks run along the loading diameter, much closer than chance
     d = r0["crack_distance_from_diameter"]
     assert d["mean"] < 0.5 * d["all_contacts"]
+
+
+def test_load_path_by_orientation_exact():
+    # two vertical (along the load) contacts, failed; three horizontal ones, intact, one of them
+    # twice as long; a 45 deg one failed
+    p0 = [(0, 0), (1, 0), (0, 0), (0, 1), (0, 2), (0, 0)]
+    p1 = [(0, 1), (1, 1), (1, 0), (1, 1), (2, 2), (1, 1)]
+    g = fm.ContactGeometry.from_segments(p0, p1)
+    state = [2, 1, 0, 0, 0, 2]
+    sn = np.array([-1.0, -3.0, -10.0, -20.0, -40.0, -5.0])
+    r = fm.load_path_by_orientation(g, state, sn, bin_width_deg=30.0)
+    b0, b1, b2 = r["bins"]
+    assert b0["intact_fraction"] == 0.0 and b0["failed_normal_stress_pa"] == pytest.approx(-2.0)
+    assert math.isnan(b0["intact_normal_stress_pa"])
+    assert b1["length_m"] == pytest.approx(math.sqrt(2)) and b1["intact_fraction"] == 0.0
+    assert b2["intact_fraction"] == 1.0
+    assert b2["intact_normal_stress_pa"] == pytest.approx((-10 - 20 - 80) / 4.0)  # length-weighted
+    assert r["intact_fraction_along"] == 0.0 and r["intact_fraction_across"] == 1.0
+    assert r["locked_columns"] == float("inf")
+    with pytest.raises(ValueError, match="normal_stress has 2 entries"):
+        fm.load_path_by_orientation(g, state, sn[:2])

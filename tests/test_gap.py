@@ -159,6 +159,20 @@ def test_gauss_newton_iteration_recentres_the_emulator_and_counts_its_runs():
     res = diagnose.diagnose(sim, cal, held, iterations=1, verify_seeds=1, progress=lambda m: None)
     per = 6  # runs (conditions) per parameter set
     assert res["plan"]["iterations"] == 1
-    assert sim.n_runs - n0 == res["plan"]["runs"] == per * (3 + 5 + 7 * 2 + 2 * 1 + 1 * (1 + 5))
+    # 3 noise seeds, 5 knobs, 8 candidates (7 physical + placebo) at 2 strengths, 2 verification, 1 iteration
+    assert sim.n_runs - n0 == res["plan"]["runs"] == per * (3 + 5 + 8 * 2 + 2 * 1 + 1 * (1 + 5))
     # the stand-in is linear in ln(knob factor): recentring changes nothing, so the emulator is exact there
     assert res["emulator_check"]["baseline_rms_ln_error"] < 0.1
+
+
+def test_signature_of_an_effect_cancels_the_seed_noise():
+    """``gap signature`` on the analytic stand-in: each seed's effect run is set against the same
+    seed's baseline, so the seed noise cancels and the ln ratios are the stand-in's own table."""
+    from taichi_rock.gap.cli import signature
+    rows = synth.parse_tests("ucs,triaxial:s3=20MPa")
+    res = signature(AnalyticSimulator(), rows, "platen_friction", (0.5, 1.0), seeds=2)
+    peak = {r["test"]: r for r in res if r["observable"] == "peak_axial_stress"}
+    assert peak["ucs"]["ln_ratio"]["1"] == pytest.approx(0.45, abs=1e-12)
+    assert peak["ucs"]["ln_ratio"]["0.5"] == pytest.approx(0.5 ** 1.3 * 0.45, abs=1e-12)
+    assert peak["triaxial"]["ln_ratio"]["1"] == pytest.approx(0.22, abs=1e-12)
+    assert peak["ucs"]["baseline"] > 0

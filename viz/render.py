@@ -9,9 +9,10 @@ import os
 import pathlib
 import tempfile
 import time
-import xml.etree.ElementTree as ET
 
 import numpy as np
+
+from taichi_rock import vtu
 
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
@@ -22,14 +23,7 @@ MINERAL_COLOURS = ["#d9d9d9", "#8c8c8c", "#f2d7b6", "#b0c4de", "#c7e9c0", "#fdd0
 
 def snapshots(folder) -> list:
     """[(time, name, zones_path, contacts_path)] listed in the PVD files, in order."""
-    folder = pathlib.Path(folder)
-    pz, pc = folder / "zones.pvd", folder / "contacts.pvd"
-    if not pz.exists() or not pc.exists():
-        raise FileNotFoundError(f"{folder} has no zones.pvd/contacts.pvd: run with --out {folder} first")
-    def read(p):
-        return [(float(d.get("timestep")), d.get("name"), folder / d.get("file"))
-                for d in ET.parse(p).getroot().iter("DataSet")]
-    z, c = read(pz), read(pc)
+    z, c = vtu.pvd_entries(folder, "zones"), vtu.pvd_entries(folder, "contacts")
     return [(t, n, fz, fc) for (t, n, fz), (_, _, fc) in zip(z, c)]
 
 

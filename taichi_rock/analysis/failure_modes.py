@@ -242,6 +242,50 @@ def orientation_histogram(geom, state, axis_angle_deg=90.0, bin_width_deg=10.0, 
     return out
 
 
+def load_path_by_orientation(geom, state, normal_stress, axis_angle_deg=90.0, bin_width_deg=15.0,
+                             positions=None) -> dict:
+    """Which contacts still carry the load: per bin of |line angle from the loading axis|
+    (0 = parallel to the load, 90 = across it), the intact length fraction and the
+    length-weighted mean normal stress of the intact and of the failed sub-contacts
+    (Pa, tension positive).
+
+    A specimen whose contacts near the load direction have all failed while those across it
+    are intact and carry several times the applied stress has split into columns: with
+    Mohr-Coulomb contacts a contact across the load sees |tau| / sigma_n well below
+    tan(phi) and cannot fail, so only buckling or sliding of the columns can end the test
+    (``locked_columns`` is the bins' contrast: intact fraction across the load
+    (|angle| >= 60) over that along it (|angle| <= 30)).
+    """
+    g = contact_geometry(geom, positions)
+    s = _state(state, len(g))
+    sn = np.asarray(normal_stress, float).ravel()
+    if len(sn) != len(g):
+        raise ValueError(f"normal_stress has {len(sn)} entries for {len(g)} sub-contacts")
+    a = np.abs(line_angles(g.tangent, axis_angle_deg))
+    edges = np.arange(0.0, 90.0 + 0.5 * bin_width_deg, float(bin_width_deg))
+    edges[-1] = 90.0 + 1e-9
+    intact = s == 0
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (a >= lo) & (a < hi)
+        w = g.length[m]
+        wi, wf = g.length[m & intact], g.length[m & ~intact]
+        rows.append({"angle_from_deg": float(lo), "angle_to_deg": float(min(hi, 90.0)), "length_m": float(w.sum()),
+                     "intact_fraction": float(wi.sum() / w.sum()) if w.sum() > 0 else float("nan"),
+                     "intact_normal_stress_pa": float(np.sum(sn[m & intact] * wi) / wi.sum()) if wi.sum() > 0
+                     else float("nan"),
+                     "failed_normal_stress_pa": float(np.sum(sn[m & ~intact] * wf) / wf.sum()) if wf.sum() > 0
+                     else float("nan")})
+
+    def frac(sel):
+        w = g.length[sel]
+        return float(g.length[sel & intact].sum() / w.sum()) if w.sum() > 0 else float("nan")
+    along, across = frac(a <= 30.0), frac(a >= 60.0)
+    return {"axis_angle_deg": float(axis_angle_deg), "bins": rows, "intact_fraction_along": along,
+            "intact_fraction_across": across,
+            "locked_columns": across / along if along > 0 else float("inf")}
+
+
 # ---------------------------------------------------------------- Brazilian
 def crack_distance_from_diameter(geom, state, axis_angle_deg=90.0, centre=(0.0, 0.0), radius=None,
                                  mode="failed", positions=None) -> dict:

@@ -1,4 +1,4 @@
-"""``taichi-rock gap synth | diagnose | effects | twins``."""
+"""``taichi-rock gap synth | diagnose | effects | signature | twins``."""
 from __future__ import annotations
 
 import json
@@ -20,6 +20,16 @@ def add_parser(sub):
     s.add_argument("--out", required=True, help="CSV file to write")
     _sim_args(s)
     s.set_defaults(func=cmd_synth)
+    g2 = gs.add_parser("signature", help="how an effect moves each observable: ln(y_effect / y_baseline) per "
+                       "test and condition, from simulator runs")
+    g2.add_argument("--effect", required=True, help="effect name")
+    g2.add_argument("--strengths", default="0.5,1", help="strengths to run (comma list in (0, 1])")
+    g2.add_argument("--rock", default="kirchberg")
+    g2.add_argument("--tests", default="standard", help="as for gap synth")
+    g2.add_argument("--seeds", type=int, default=1, help="realisations (seeds 0..N-1); the mean ln ratio is reported")
+    g2.add_argument("--out", default=None, help="JSON file to write")
+    _sim_args(g2)
+    g2.set_defaults(func=cmd_signature)
     d = gs.add_parser("diagnose", help="diagnose the gap between the simulator and lab rows")
     d.add_argument("--lab", required=True, help="lab CSV (lab-table schema); 'thesis' = the shipped thesis table")
     d.add_argument("--rock", default=None, help="rock of the rows to use (default: the only rock in the file)")
@@ -114,6 +124,56 @@ def cmd_synth(args):
             close()
     synth.write_csv(args.out, rows)
     print(f"wrote {len(rows)} rows to {args.out}")
+    return 0
+
+
+def signature(sim, rows, effect: str, strengths, seeds: int) -> list:
+    """Per row: the baseline value and ln(y at each strength / y baseline), averaged over seeds
+    (common random numbers: each seed's effect run against the same seed's baseline)."""
+    import math
+    from .simulators import point
+    pts = [point(effects={}, seed=k) for k in range(seeds)]
+    pts += [point(effects={effect: s}, seed=k) for s in strengths for k in range(seeds)]
+    vals = sim.observe(pts, rows)
+    out = []
+    for r in rows:
+        base = [vals[k][r["id"]] for k in range(seeds)]
+        item = {"test": r["test"], "s3_pa": r.get("s3_pa"), "theta_deg": r.get("theta_deg"),
+                "load_ratio": r.get("load_ratio"), "observable": r["observable"],
+                "baseline": sum(base) / seeds, "ln_ratio": {}}
+        for i, s in enumerate(strengths):
+            eff = [vals[seeds * (i + 1) + k][r["id"]] for k in range(seeds)]
+            item["ln_ratio"][f"{s:g}"] = sum(math.log(e / b) for e, b in zip(eff, base)) / seeds
+        out.append(item)
+    return out
+
+
+def cmd_signature(args):
+    from ..io import atomic_write_text
+    from ..params import ParameterError
+    from . import effects, synth
+    if args.effect not in effects.EFFECTS:
+        raise ParameterError(f"--effect {args.effect!r} unknown; valid: {', '.join(sorted(effects.EFFECTS))}")
+    if args.seeds < 1:
+        raise ParameterError(f"--seeds = {args.seeds} must be >= 1")
+    strengths = _strengths(args.strengths)
+    rows = synth.parse_tests(args.tests)
+    sim, close = make_simulator(args, args.rock)
+    try:
+        res = signature(sim, rows, args.effect, strengths, args.seeds)
+    finally:
+        if close:
+            close()
+    for r in res:
+        cond = f"s3 {r['s3_pa'] / 1e6:g} MPa" if r["s3_pa"] is not None else (
+            f"theta {r['theta_deg']:g}" if r["theta_deg"] is not None else "")
+        lr = "  ".join(f"s={k}: {v:+.3f}" for k, v in r["ln_ratio"].items())
+        print(f"{r['test']:10s} {cond:14s} {r['observable']:28s} baseline {r['baseline']:.4g}  ln ratio {lr}")
+    if args.out:
+        atomic_write_text(pathlib.Path(args.out), json.dumps({"effect": args.effect, "rock": args.rock,
+                                                              "resolution": args.resolution, "seeds": args.seeds,
+                                                              "rows": res}, indent=1))
+        print(f"wrote {args.out}")
     return 0
 
 

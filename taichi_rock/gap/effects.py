@@ -2,7 +2,10 @@
 
 Each effect has one *strength* s in [0, 1] (0 = off, the baseline model exactly) that maps
 linearly onto its named physical parameters' documented ranges, a sentence on the physics,
-and up to three hooks that a scenario calls while it builds a run:
+and up to four hooks that a scenario calls while it builds a run:
+
+* ``rock(rock, p)``: return a changed rock (e.g. breakable grains, which changes the geometry
+  the scenario builds);
 
 * ``options(scenario, opts, p)``: change scenario options (e.g. the platen friction angle);
 * ``model(model, p, rng)``: change the built model's Taichi fields (contact strengths, zone
@@ -54,6 +57,7 @@ class Effect:
     options: object = None
     model: object = None
     law: object = None
+    rock: object = None
     tests: tuple = field(default=())  # tests it acts on (documentation; () = all)
 
     def as_dict(self) -> dict:
@@ -150,6 +154,14 @@ def _placebo(scenario, opts, p):
     return opts  # acts through the seed (see ``seed_offset``)
 
 
+def _breakable_grains(rock, p):
+    f = p["intra_strength_factor"]
+    if not math.isfinite(f):
+        return rock
+    from ..params import IntraGranular
+    return dataclasses.replace(rock, intra_granular=IntraGranular(cuts=1, strength_factor=f))
+
+
 def _loading_rate(scenario, opts, p):
     if "axial_strain_per_step" in opts:
         opts["axial_strain_per_step"] = opts["axial_strain_per_step"] * p["rate_factor"]
@@ -198,6 +210,16 @@ EFFECTS = {e.name: e for e in (
            (Parameter("velocity_factor", 1.0, 1000.0, "-", "factor on the crack velocity; log10 of it is linear "
                       "in the strength (1 -> 10^(3 s))"),),
            law=_environment, tests=("creep-ucs", "creep-cstbd", "tension-lifetime", "shear-lifetime")),
+    Effect("breakable_grains",
+           "Intra-granular fracture: every grain is cut along one chord between two of its vertices into two "
+           "sub-grains bonded by stiff intra-granular contacts (10 x the mineral's stiffness) whose tensile "
+           "strength and cohesion are a factor times the grain boundary's; cracks can then run through grains, "
+           "which caps the strength where grain-boundary cracks alone lock (confined and end-constrained "
+           "specimens).",
+           (Parameter("intra_strength_factor", math.inf, 1.0, "-",
+                      "intra-granular / grain-boundary tensile strength and cohesion (inf = unbreakable; strength s "
+                      "gives 1 / s: 2 at s = 0.5)"),),
+           rock=_breakable_grains),
     Effect("placebo",
            "Control with no physical link to the observables: its parameter re-draws the grain realisation "
            "(a seed offset), so it can only fit noise. An effect that does not beat it explains nothing.",
@@ -213,7 +235,7 @@ EFFECTS = {e.name: e for e in (
 
 # parameters whose log is linear in the strength (rates and factors spanning decades)
 _LOG_PARAMS = {"velocity_factor"}
-_INV_PARAMS = {"friction_halving_stress_pa"}
+_INV_PARAMS = {"friction_halving_stress_pa", "intra_strength_factor"}
 
 
 def values(name: str, s: float) -> dict:
@@ -262,6 +284,14 @@ def apply_options(scenario: str, opts: dict, effects: dict) -> dict:
         if e.options is not None:
             opts = e.options(scenario, opts, values(name, s))
     return opts
+
+
+def apply_rock(rock, effects: dict):
+    for name, s in effects.items():
+        e = EFFECTS[name]
+        if e.rock is not None:
+            rock = e.rock(rock, values(name, s))
+    return rock
 
 
 def apply_model(model, effects: dict) -> None:

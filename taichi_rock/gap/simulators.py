@@ -224,7 +224,7 @@ class AnalyticSimulator:
     of the size and pattern the coarse Kirchberg DEM shows (e.g. platen friction raises the
     peaks and, more, Poisson's ratio, more so in the triaxial tests; open microcracks lower
     the UCS and E and raise nu at low confinement; friction softening lowers the confined
-    peaks more than the UCS). Lifetimes: ln t = ln t0 - 45 f_sens (LR - 0.85) - ln f_rate -
+    peaks more than the UCS; breakable grains cap the confined peaks). Lifetimes: ln t = ln t0 - 45 f_sens (LR - 0.85) - ln f_rate -
     ln(velocity factor)."""
 
     S3 = (0.0, 10e6, 20e6, 30e6)
@@ -254,6 +254,12 @@ class AnalyticSimulator:
                                     "K_Ic": (-0.35,) * 4}, 1.0),
         "out_of_plane": ({"poisson_ratio": (-0.2, 0.1, 0.25, 0.32), "youngs_modulus": (-0.035, -0.05, -0.06, -0.065),
                           "peak_axial_stress": (-0.04, 0.05, 0.1, 0.13)}, 1.0),
+        # measured: ``taichi-rock gap signature --effect breakable_grains`` (coarse DEM, seed 0, s = 1;
+        # docs/gap/breakable_grains_signature.json); the exponent 0.5 splits the s = 0.5 runs' range
+        "breakable_grains": ({"peak_axial_stress": (-0.22, -0.52, -1.03, -1.06),
+                              "youngs_modulus": (0.004, 0.034, 0.2, 0.22), "poisson_ratio": (-0.016, -0.3, -2.1, -5.0),
+                              "strain_at_peak": (-0.24,) * 4, "volumetric_reversal_stress": (-0.49, -0.49, -0.33, -0.34),
+                              "tensile_strength": (-0.051,) * 4, "K_Ic": (-0.26,) * 4}, 0.5),
         "loading_rate": ({"peak_axial_stress": (0.35, 0.4, 0.45, 0.42), "tensile_strength": (0.2,) * 4,
                           "K_Ic": (0.2,) * 4, "youngs_modulus": (0.05,) * 4}, 1.0),
     }

@@ -14,6 +14,7 @@ import numpy as np
 from ..params import ParameterError, Rock
 from .minerals import assign_minerals
 from .ordering import hilbert_order
+from .subgrains import split_cells
 from .tessellation import cell_pieces, lloyd_cells, seed_count
 from .topology import Tessellation, from_polygons
 from .zoning import boundary_points, triangulate_grain
@@ -30,7 +31,10 @@ class Assembly:
     sub-contacts: sc_a, sc_b (nodes of grains A, B), sc_prev, sc_next (A's neighbours along the
                  edge, for the current tangent), sc_length (tributary, m), sc_type (contact type),
                  sc_edge (grain edge id), sc_grains (n_sc, 2)
-    contact types: type_minerals (n_types, 2); type_params: list of ContactParams
+    contact types: type_minerals (n_types, 2); type_params: list of ContactParams; type_intra
+                 (n_types,) True for intra-granular contacts (between sub-grains of one grain)
+    breakable grains: grain_parent (n_grains,) the unbroken grain each (sub-)grain belongs to
+                 (the identity when grains are whole)
     free boundary: seg_nodes (n_seg, 2), CCW around the owning grain (outward normal (t_y, -t_x));
                  seg_tag (n_seg,) into ``tags``
     """
@@ -59,6 +63,14 @@ class Assembly:
     tags: list
     seed: int = 0
     info: dict = field(default_factory=dict)
+    grain_parent: np.ndarray | None = None  # None: whole grains
+    type_intra: np.ndarray | None = None  # None: no intra-granular contact types
+
+    def intra_subcontacts(self) -> np.ndarray:
+        """Boolean mask of the sub-contacts that are intra-granular (inside a breakable grain)."""
+        if self.type_intra is None or not len(self.type_intra):
+            return np.zeros(self.n_subcontacts, dtype=bool)
+        return self.type_intra[self.sc_type]
 
     @property
     def n_nodes(self):
@@ -88,13 +100,20 @@ class Assembly:
         return np.unique(self.seg_nodes[self.seg_tag == self.tags.index(tag)])
 
     def summary(self) -> dict:
-        li, lo = self.tessellation.edge_lengths()
-        return {"n_grains": self.n_grains, "n_zones": self.n_zones, "n_nodes": self.n_nodes,
-                "n_contacts": int(self.sc_edge.max() + 1) if len(self.sc_edge) else 0,
-                "n_subcontacts": self.n_subcontacts,
-                "grain_edge_mean_m": float(li.mean()) if len(li) else 0.0,
-                "grain_edge_min_m": float(li.min()) if len(li) else 0.0,
-                "collapsed_edges": int(self.tessellation.collapsed_edges)}
+        t = self.tessellation
+        inner, _ = t.edges()
+        li = np.linalg.norm(t.vertices[inner[:, 0]] - t.vertices[inner[:, 1]], axis=1)
+        out = {"n_grains": self.n_grains, "n_zones": self.n_zones, "n_nodes": self.n_nodes,
+               "n_contacts": int(self.sc_edge.max() + 1) if len(self.sc_edge) else 0,
+               "n_subcontacts": self.n_subcontacts}
+        if t.parent is not None:  # breakable grains: the grain edges are those between different grains
+            li = li[t.parent[inner[:, 2]] != t.parent[inner[:, 3]]]
+            out.update(n_grains=int(t.parent.max()) + 1 if len(t.parent) else 0, n_subgrains=self.n_grains,
+                       n_intra_subcontacts=int(self.intra_subcontacts().sum()))
+        out.update(grain_edge_mean_m=float(li.mean()) if len(li) else 0.0,
+                   grain_edge_min_m=float(li.min()) if len(li) else 0.0,
+                   collapsed_edges=int(t.collapsed_edges))
+        return out
 
 
 def tessellate(specimen, d1: float, seed: int, lloyd_iterations: int = 20, collapse_fraction: float = 0.2,
@@ -152,17 +171,31 @@ def build(specimen, rock: Rock, seed: int = 0, d1: float | None = None, d2="rock
 
 
 def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None) -> Assembly:
+    """Zones, nodes and sub-contacts of a tessellation. A rock with breakable grains
+    (``rock.intra_granular``) has each grain cut along chords first (``subgrains.split_cells``);
+    the grain boundaries and the mineral map stay those of the whole grains."""
+    if rock.intra_granular is not None and tess.parent is None:
+        tess = split_cells(tess, rock.intra_granular.cuts, np.random.default_rng([seed, 2]))
     V = tess.vertices
     cells = tess.cells
     areas = tess.cell_areas()
     if np.any(areas <= 0):
         raise ValueError(f"{int(np.sum(areas <= 0))} cells have non-positive area after clean-up")
-    cents = np.array([V[l].mean(0) for l in cells])
+    parent = tess.parent
+    if parent is None:
+        cents = np.array([V[l].mean(0) for l in cells])
+        parent_areas = areas
+    else:  # sub-grains take their grain's mineral: the same mineral map as the unbroken rock
+        parent_areas = np.bincount(parent, weights=areas)
+        cents = np.array([V[np.unique(np.concatenate([cells[i] for i in np.nonzero(parent == g)[0]]))].mean(0)
+                          for g in range(len(parent_areas))])
     rng = np.random.default_rng([seed, 1])
     if mineral_map is not None:
         grain_mineral = np.asarray(mineral_map(cents), dtype=np.int64)
     else:
-        grain_mineral = assign_minerals(areas, [m.volume_fraction for m in rock.minerals], rng)
+        grain_mineral = assign_minerals(parent_areas, [m.volume_fraction for m in rock.minerals], rng)
+    if parent is not None:
+        grain_mineral = grain_mineral[parent]
 
     node_ref, node_grain, zone_nodes, zone_grain = [], [], [], []
     ring_ptr, ring_nodes = [0], []
@@ -193,7 +226,7 @@ def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None
 
     inner, outer = tess.edges()
     # contact types: one per unordered mineral pair present
-    pair_id, type_minerals, type_params = {}, [], []
+    pair_id, type_minerals, type_params, type_intra = {}, [], [], []
     sc = {k: [] for k in ("a", "b", "prev", "next", "len", "type", "edge", "ga", "gb")}
     for e, (u, v, cl, cr) in enumerate(inner):
         na = edge_nodes[(cl, u, v)]
@@ -202,11 +235,14 @@ def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None
         L = float(np.hypot(*(V[v] - V[u])))
         seg = L / m
         mi, mj = sorted((int(grain_mineral[cl]), int(grain_mineral[cr])))
-        if (mi, mj) not in pair_id:
-            pair_id[(mi, mj)] = len(type_minerals)
+        intra = parent is not None and parent[cl] == parent[cr]
+        key = (mi, mj, bool(intra))
+        if key not in pair_id:
+            pair_id[key] = len(type_minerals)
             type_minerals.append((mi, mj))
-            type_params.append(rock.contact_for(mi, mj))
-        t = pair_id[(mi, mj)]
+            type_intra.append(bool(intra))
+            type_params.append(rock.intra_contact_for(mi) if intra else rock.contact_for(mi, mj))
+        t = pair_id[key]
         for j in range(m + 1):
             sc["a"].append(na[j]); sc["b"].append(nb_[j])
             sc["prev"].append(na[max(j - 1, 0)]); sc["next"].append(na[min(j + 1, m)])
@@ -232,4 +268,6 @@ def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None
         sc_grains=np.column_stack([I("ga"), I("gb")]).reshape(-1, 2),
         type_minerals=np.asarray(type_minerals, dtype=np.int64).reshape(-1, 2), type_params=type_params,
         seg_nodes=np.asarray(segs, dtype=np.int64).reshape(-1, 2), seg_tag=np.asarray(seg_tag, dtype=np.int64),
-        tags=tags, seed=seed, info={"zone_edge_m": d2})
+        tags=tags, seed=seed, info={"zone_edge_m": d2},
+        grain_parent=np.arange(len(cells), dtype=np.int64) if parent is None else parent.copy(),
+        type_intra=np.asarray(type_intra, dtype=bool))

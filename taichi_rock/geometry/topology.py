@@ -24,6 +24,7 @@ class Tessellation:
     cells: list                   # list of int arrays
     vertex_kind: np.ndarray       # PINNED / BOUNDARY / INTERIOR
     collapsed_edges: int = 0
+    parent: np.ndarray | None = None  # grain of each cell when grains are cut into sub-grains (subgrains.py)
 
     def edges(self):
         """(interior_edges, boundary_edges): arrays of (u, v, cell_left[, cell_right]) rows.

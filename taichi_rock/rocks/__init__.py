@@ -14,7 +14,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from ..params import ContactParams, Mineral, ParameterError, Rock
+from ..params import ContactParams, IntraGranular, Mineral, ParameterError, Rock
 
 DATA_DIR = pathlib.Path(__file__).with_name("data")
 _CONTACT_KEYS = {f for f in ContactParams.__dataclass_fields__}
@@ -68,7 +68,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
     pairs = tuple((p["minerals"][0], p["minerals"][1], _contact(p, f"contact pair {p.get('minerals')}"))
                   for p in d.get("contact_pairs", []))
     known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "coarse_grain_edge_m", "minerals", "contact_pairs",
-             "subcritical", "calibration"}
+             "subcritical", "calibration", "intra_granular"}
     unknown = set(d) - known
     if unknown:  # a typo would otherwise fall back silently to a default (e.g. grain_edge_m)
         import difflib
@@ -81,7 +81,20 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
                 coarse_grain_edge_m=d.get("coarse_grain_edge_m"),
                 description=d.get("description", ""), provenance=d.get("provenance", ""),
                 contact_pairs=pairs, subcritical=dict(d.get("subcritical", {})),
+                intra_granular=_intra_granular(d.get("intra_granular")),
                 extra={k: v for k, v in d.items() if k not in known or k == "calibration"})
+
+
+def _intra_granular(t):
+    """``[intra_granular]`` table (cuts, strength_factor, stiffness_factor) or None."""
+    if t is None:
+        return None
+    if not isinstance(t, dict):
+        raise ParameterError(f"intra_granular must be a table (cuts, strength_factor, stiffness_factor), got {t!r}")
+    valid = {"cuts", "strength_factor", "stiffness_factor"}
+    if set(t) - valid:
+        raise ParameterError(f"intra_granular: unknown key(s) {sorted(set(t) - valid)}; valid: {sorted(valid)}")
+    return IntraGranular(**t)
 
 
 def _toml_value(v):
