@@ -64,13 +64,16 @@ def _client(scheduler, n_workers):
 
 
 def _rock_changed(spec, summary) -> bool:
-    """True if a finished run recorded a rock digest that the spec's rock no longer has (runs
-    written before digests were recorded are taken as they are)."""
+    """True if a finished run recorded a rock digest that the spec's rock (with the spec's effects
+    applied, as the run applied them) no longer has (runs written before digests were recorded
+    are taken as they are)."""
     if "rock_digest" not in summary:
         return False
     from . import rocks
+    from .gap import effects as gap_effects
     try:
-        return rocks.load(spec.rock).digest() != summary["rock_digest"]
+        rock = gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects))
+        return rock.digest() != summary["rock_digest"]
     except Exception:  # an unloadable rock: let the run itself report it
         return True
 

@@ -176,3 +176,14 @@ def test_signature_of_an_effect_cancels_the_seed_noise():
     assert peak["ucs"]["ln_ratio"]["0.5"] == pytest.approx(0.5 ** 1.3 * 0.45, abs=1e-12)
     assert peak["triaxial"]["ln_ratio"]["1"] == pytest.approx(0.22, abs=1e-12)
     assert peak["ucs"]["baseline"] > 0
+
+
+def test_synthetic_rows_the_simulation_could_not_measure_are_left_out():
+    class Holey(AnalyticSimulator):
+        def value(self, point, r):
+            return float("nan") if r["observable"] == "poisson_ratio" else super().value(point, r)
+    full = synth.synthesize(AnalyticSimulator(), "kirchberg", "standard", {}, 3)
+    holey = synth.synthesize(Holey(), "kirchberg", "standard", {}, 3)
+    assert len(holey) == len(full) - 4 and all(r["observable"] != "poisson_ratio" for r in holey)
+    keep = {r["id"]: r["value"] for r in full}
+    assert all(r["value"] == keep[r["id"]] for r in holey)  # same noise draws for the other rows

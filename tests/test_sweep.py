@@ -62,3 +62,14 @@ def test_killed_worker_is_survived(tmp_path):
     assert "pid" in killed
     assert [r["status"] for r in rows] == ["ok"] * 8, [r.get("error") for r in rows]
     assert sorted(r["seed"] for r in rows) == list(range(8))
+
+
+def test_a_rock_changing_effect_does_not_force_a_rerun():
+    """A run with breakable grains records the digest of its cut rock; resuming must reuse it."""
+    from taichi_rock import rocks
+    from taichi_rock.gap import effects as fx
+    from taichi_rock.sweep import _rock_changed
+    spec = RunSpec("ucs", rock="kirchberg", effects={"breakable_grains": 0.5})
+    cut = fx.apply_rock(rocks.load("kirchberg"), {"breakable_grains": 0.5}).digest()
+    assert not _rock_changed(spec, {"rock_digest": cut})
+    assert _rock_changed(spec, {"rock_digest": rocks.load("kirchberg").digest()})

@@ -27,6 +27,9 @@ Definitions (each is documented in full at its function):
   (doubled-angle mean) and ``anisotropy`` its strength (0 isotropic, 1 all parallel). The
   same numbers for *all* contacts are the reference a random choice of failures would give
   (a Voronoi tessellation has about 1/3 of its edge length within 30 deg of any axis).
+* ``load_path_by_orientation``: per band of |line angle|, the intact length fraction and the
+  mean normal stress of intact and failed contacts; a specimen split into columns (failed
+  along the load, intact and heavily loaded across it) shows as ``locked_columns`` >> 1.
 * ``crack_distance_from_diameter``: length-weighted mean |distance| of the failed contacts
   from the loading diameter over the radius (0: every failure on the diameter; a uniform
   spread over the disc gives 4/(3 pi) = 0.42).

@@ -6,7 +6,6 @@ and up to four hooks that a scenario calls while it builds a run:
 
 * ``rock(rock, p)``: return a changed rock (e.g. breakable grains, which changes the geometry
   the scenario builds);
-
 * ``options(scenario, opts, p)``: change scenario options (e.g. the platen friction angle);
 * ``model(model, p, rng)``: change the built model's Taichi fields (contact strengths, zone
   moduli, initial apertures, the friction law) before any step is taken;

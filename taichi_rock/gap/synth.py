@@ -67,7 +67,10 @@ def parse_tests(spec: str) -> list:
 
 
 def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=None) -> list:
-    """Rows with values: the simulator at ``effects`` on realisation 1000 + seed, times lab noise."""
+    """Rows with values: the simulator at ``effects`` on realisation 1000 + seed, times lab noise.
+    A row the simulation could not measure (no positive finite value, e.g. a Poisson's ratio that
+    came out <= 0) is left out, as a lab would not report it; the noise draws of the other rows
+    are the same either way."""
     rows = parse_tests(tests)
     vals = sim.observe([point(factors=factors, effects=effects, seed=1000 + int(seed))], rows)[0]
     rng = np.random.default_rng([int(seed), 7])
@@ -75,7 +78,10 @@ def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=Non
     out = []
     for r in rows:
         cov = DEFAULT_COV.get(r["observable"], 0.1)
-        v = vals[r["id"]] * float(np.exp(cov * rng.standard_normal()))
+        noise = float(np.exp(cov * rng.standard_normal()))
+        if not (np.isfinite(vals[r["id"]]) and vals[r["id"]] > 0):
+            continue
+        v = vals[r["id"]] * noise
         out.append(dict(r, rock=rock, value=v, unit=UNITS.get(r["observable"], "Pa"),
                         scatter=None if r["observable"] == "lifetime" else cov * v,
                         source=f"synthetic: gap synth seed {seed}", note=f"hidden effect {tag} (not read by gap diagnose)"))

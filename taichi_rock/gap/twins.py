@@ -29,6 +29,7 @@ TRIALS = [
     *[(f"out_of_plane@{s}", {"out_of_plane": s}, HIGH_S3, 9 + k) for k, s in enumerate((0.5, 1.0))],
     *[(f"control-{k}", {}, HIGH_S3, 11 + k) for k in range(5)],
     ("unlisted:loading_rate@1.0", {"loading_rate": 1.0}, HIGH_S3, 17),
+    *[(f"breakable_grains@{s}", {"breakable_grains": s}, HIGH_S3, 18 + k) for k, s in enumerate((0.5, 1.0))],
 ]
 
 
