@@ -170,6 +170,17 @@ def build(specimen, rock: Rock, seed: int = 0, d1: float | None = None, d2="rock
     return assemble(specimen, rock, tess, seed, d2, mineral_map)
 
 
+def _grain_centroids(V, cells, parent) -> np.ndarray:
+    """Vertex mean of each (whole) grain; a cut grain's vertices are those of its sub-grains
+    (chords add none), so the value is the whole grain's either way."""
+    if parent is None:
+        return np.array([V[l].mean(0) for l in cells])
+    order = np.argsort(parent, kind="stable")
+    starts = np.searchsorted(parent[order], np.arange(int(parent.max()) + 1))
+    groups = np.split(order, starts[1:])
+    return np.array([V[np.unique(np.concatenate([cells[i] for i in g]))].mean(0) for g in groups])
+
+
 def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None) -> Assembly:
     """Zones, nodes and sub-contacts of a tessellation. A rock with breakable grains
     (``rock.intra_granular``) has each grain cut along chords first (``subgrains.split_cells``);
@@ -182,16 +193,11 @@ def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None
     if np.any(areas <= 0):
         raise ValueError(f"{int(np.sum(areas <= 0))} cells have non-positive area after clean-up")
     parent = tess.parent
-    if parent is None:
-        cents = np.array([V[l].mean(0) for l in cells])
-        parent_areas = areas
-    else:  # sub-grains take their grain's mineral: the same mineral map as the unbroken rock
-        parent_areas = np.bincount(parent, weights=areas)
-        cents = np.array([V[np.unique(np.concatenate([cells[i] for i in np.nonzero(parent == g)[0]]))].mean(0)
-                          for g in range(len(parent_areas))])
+    # sub-grains take their grain's mineral: the same mineral map as the unbroken rock
+    parent_areas = areas if parent is None else np.bincount(parent, weights=areas)
     rng = np.random.default_rng([seed, 1])
     if mineral_map is not None:
-        grain_mineral = np.asarray(mineral_map(cents), dtype=np.int64)
+        grain_mineral = np.asarray(mineral_map(_grain_centroids(V, cells, parent)), dtype=np.int64)
     else:
         grain_mineral = assign_minerals(parent_areas, [m.volume_fraction for m in rock.minerals], rng)
     if parent is not None:

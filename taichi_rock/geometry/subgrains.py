@@ -25,7 +25,7 @@ def _chords(V, loop):
     """(i, j, smaller-part fraction) of every chord that lies inside the loop's polygon."""
     n = len(loop)
     total = _area(V[loop])
-    poly = shapely.geometry.Polygon(V[loop])
+    inside = shapely.geometry.Polygon(V[loop]).buffer(1e-9 * np.sqrt(total))
     out = []
     for i in range(n):
         for j in range(i + 2, n):
@@ -36,7 +36,7 @@ def _chords(V, loop):
             if a <= 0 or b <= 0:
                 continue
             seg = shapely.geometry.LineString([V[loop[i]], V[loop[j]]])
-            if not poly.buffer(1e-9 * np.sqrt(total)).contains(seg):
+            if not inside.contains(seg):
                 continue  # a chord of a non-convex piece that leaves it
             out.append((i, j, min(a, b) / total))
     return out
