@@ -169,17 +169,6 @@ def arch_specimen(points, name="outline_csv") -> Specimen:
 
 
 # ------------------------------------------------------------------ state helpers
-def snapshot(objects: dict) -> dict:
-    """Copies of every Taichi field of ``objects`` (prefix -> object), in memory."""
-    return {(p, k): f.to_numpy() for p, o in objects.items() for k, f in checkpoint.fields_of(o).items()}
-
-
-def restore(objects: dict, snap: dict) -> None:
-    for p, o in objects.items():
-        for k, f in checkpoint.fields_of(o).items():
-            f.from_numpy(snap[(p, k)])
-
-
 STRENGTH_FIELDS = ("jt", "coh", "tanphi", "jt_r", "coh_r", "tanphi_r")
 
 
@@ -415,7 +404,7 @@ class Arch(Scenario):
         g_steps = self.equilibrate(model, solver, prog)
         grav = self.gravity_summary(model, solver, support, g_steps, mon)
         objects = {"model": model, "solver": solver}
-        eq = snapshot(objects)
+        eq = checkpoint.snapshot(objects)
         base = {k: getattr(model, k).to_numpy() for k in STRENGTH_FIELDS}
         x_eq = model.positions()
         state_eq = model.contact_states()
@@ -427,7 +416,7 @@ class Arch(Scenario):
         trials, rows, caps = [], {k: [] for k in self.trial_columns}, {}
 
         def trial(F):
-            restore(objects, eq)
+            checkpoint.restore(objects, eq)
             reduce_strengths(model, base, F)
             done, converged, dmon = 0, False, 0.0
             while done < o["srm_steps"]:

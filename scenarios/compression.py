@@ -5,6 +5,13 @@ UCS measures the peak axial stress, E and Poisson's ratio as secants at 50 % of 
 Triaxial first brings the specimen to a hydrostatic state (lateral pressure s3 on the
 free sides, platens servo-held at s3), then loads axially; it reports the peak s1, the
 volumetric strain and its reversal point (maximum compaction).
+
+Both record the specimen's own axial strain (``specimen_axial_strain``: mean vertical
+displacement of the top and bottom boundary nodes, like a gauge glued on the specimen, free
+of the platen penalty springs) beside the platen strain. Optional unloading probes
+(``unload_probe_every_pa``, ``unload_probe_peak``) unload an in-memory copy of a loaded
+state and give its unloading modulus E_u and Poisson's ratio: with them the curve's elastic
+energy U_E = f(s1, s3, E_u, nu_u) matches the stored strain energy (docs/damage.md).
 """
 from __future__ import annotations
 
@@ -36,8 +43,16 @@ class UniaxialCompression(PlatenTest):
         "width_m": Option(0.05, "specimen width", 0, None, lo_open=True, unit="m"),
         "height_m": Option(0.10, "specimen height", 0, None, lo_open=True, unit="m"),
         **LOADING_OPTIONS,
+        "unload_probe_every_pa": Option(0.0, "on the way to the peak, each time the axial stress passes another "
+                                        "multiple of this, unload a copy of the state to the confining stress "
+                                        "and record its unloading modulus (unloading.csv; 0: none)", 0, None,
+                                        unit="Pa"),
+        "unload_probe_peak": Option(False, "after the test, unload a copy of the peak state the same way"),
     }
     stress_label = "axial stress"
+
+    def gauge_nodes(self, asm):
+        return asm.nodes_tagged("bottom"), asm.nodes_tagged("top")
 
     def confining_pa(self):
         return 0.0

@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from taichi_rock import io
+from taichi_rock import checkpoint, io
 from taichi_rock.model import Model
 from taichi_rock.solver import NumericalError, Solver
 
@@ -27,6 +27,17 @@ from .base import Option, Progress, Scenario
 # how a run that went numerically unstable ends its ``stopped_by`` (before: no summary.json is written)
 UNSTABLE_BEFORE_PEAK = "numerical instability before the peak"
 UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # its pre-peak curve is complete
+
+# a peak state that collapses when unloaded is passed over for the maximum before it, this many at most
+PEAK_PROBE_TRIES = 4
+# an unloading probe during which more than this fraction of the contacts failed at its start newly fail
+# is a collapse, not an elastic unloading branch (the coarse Coconino peak states that unload cleanly add 0)
+PROBE_MAX_FAILURES = 0.01
+# the probe's first increment is this many loading increments (``sample_every`` steps) of platen motion
+# back; each later one repeats it as an elastic-predictor jump. Jumps scaled up beyond one increment broke
+# contacts that stepping does not (coarse Kirchberg, s3 = 20 MPa, probes at 0.6 and 0.75 of the peak)
+PROBE_FIRST_INCREMENT = 1
+PROBE_MAX_SAMPLES = 1000
 
 # below this many grains across, columns of unbreakable grains can lock between the platens
 MIN_GRAINS_ACROSS = 6.0
@@ -59,6 +70,19 @@ CURVE_COLUMNS = ("step", "axial_strain", "lateral_strain", "volumetric_strain", 
                  "damping_dissipated_j_per_m", "kinetic_energy_j_per_m")
 
 
+def unloading_table(probes) -> dict:
+    """The branches of ``unload_probe`` as one table: columns ``probe``, ``from_sample`` and the curve columns."""
+    keys = list(probes[0]["rows"])
+    table = {"probe": [], "from_sample": [], **{k: [] for k in keys}}
+    for i, p in enumerate(probes):
+        n = len(p["rows"]["step"])
+        table["probe"] += [i] * n
+        table["from_sample"] += [p["summary"]["from_sample"]] * n
+        for k in keys:
+            table[k] += list(p["rows"][k])
+    return table
+
+
 class PlatenTest(Scenario):
     """Base for tests between two platens. Subclasses define ``build()`` returning
     (assembly, loading, length_m, width_m, lateral) and ``reduce(rows, peak_row)``."""
@@ -80,12 +104,106 @@ class PlatenTest(Scenario):
     def stress_from_load(self, load_n_per_m: float) -> float:
         return load_n_per_m / self.width_m
 
+    def confining_pa(self):
+        """Lateral pressure during the axial loading [Pa] (unloading probes end near it)."""
+        return 0.0
+
     def prepare(self, solver, model):
         """Stage before axial loading (e.g. hydrostatic confinement); default: nothing."""
 
     def move_platens(self, solver, speed):
         solver.set_platen_velocity(0, 0.5 * speed)
         solver.set_platen_velocity(1, 0.5 * speed)
+
+    def gauge_nodes(self, asm):
+        """(bottom, top) node ids whose mean vertical displacement is the specimen's own axial strain
+        (a gauge on the specimen, free of the platen springs), or None where the test has none."""
+        return None
+
+    def curve_columns(self):
+        return CURVE_COLUMNS + (("specimen_axial_strain",) if self._gauge is not None else ())
+
+    def measure(self, solver, model) -> dict:
+        """One sample of the curve columns at the present state (plus ``_failed``, the counts)."""
+        ea = (solver.platen_level(0) + solver.platen_level(1) - self._lvl0) / self.length_m
+        x = model.positions() if (self._lateral is not None or self._gauge is not None) else None
+        ref = self.assembly.node_ref
+        el = 0.0
+        if self._lateral is not None:
+            left, right = self._lateral
+            el = ((x[right, 0] - ref[right, 0]).mean() - (x[left, 0] - ref[left, 0]).mean()) / self.width_m
+        load = 0.5 * (solver.platen_load(0) + solver.platen_load(1))
+        e = solver.energies()
+        fc = model.failed_counts()
+        m = {"step": solver.steps, "axial_strain": ea, "lateral_strain": el, "volumetric_strain": ea - el,
+             "load_n_per_m": load, "axial_stress_pa": self.stress_from_load(load), "failed_tension": fc["tension"],
+             "failed_shear": fc["shear"], "unbalanced_ratio": solver.unbalanced_force_ratio(),
+             "external_work_j_per_m": e["external_work"], "zone_strain_energy_j_per_m": e["zone_strain"],
+             "contact_strain_energy_j_per_m": e["contact_strain"],
+             "contact_dissipated_j_per_m": e["contact_dissipated"],
+             "damping_dissipated_j_per_m": e["damping_dissipated"], "kinetic_energy_j_per_m": e["kinetic"],
+             "_failed": fc}
+        if self._gauge is not None:
+            bot, top = self._gauge
+            m["specimen_axial_strain"] = -((x[top, 1] - ref[top, 1]).mean()
+                                           - (x[bot, 1] - ref[bot, 1]).mean()) / self.length_m
+        return m
+
+    def unload_probe(self, solver, model, sample: int, speed: float, objects: dict):
+        """Unload a copy of the present state quasi-statically until the deviatoric stress is 2 %
+        of its start (or the platens lose contact), in relaxed increments, then put the state
+        back exactly as it was.
+
+        The first increment moves the platens back at ``speed`` for ``PROBE_FIRST_INCREMENT`` x
+        ``sample_every`` steps; each later one is an elastic-predictor jump (``Solver.predict``)
+        by the last increment, then a relaxation. Where more than ``PROBE_MAX_FAILURES`` of the
+        contacts failed at its start have newly failed, the branch ends; if that happens before
+        half of the deviatoric stress is off, the state was not a stable equilibrium (at the peak
+        the next increment of loading collapses, and so does unloading) and the probe gives None.
+        Returns {"rows", "summary"}: the branch and its unloading modulus and Poisson's ratio
+        (``energy.unloading_constants``)."""
+        from taichi_rock.analysis import energy
+        o = self.opts
+        snap = checkpoint.snapshot(objects)
+        try:
+            s3 = self.confining_pa()
+            ratio = o["equilibrium_ratio"] or 1e-4
+            first = self.measure(solver, model)
+            rows = {k: [v] for k, v in first.items() if k != "_failed"}
+            q0 = first["axial_stress_pa"] - s3
+            failed0, steps = solver.n_failed(), 0
+            solver.mark_equilibrium(0)
+            n_first = PROBE_FIRST_INCREMENT * int(o["sample_every"])
+            self.move_platens(solver, -speed)
+            solver.advance(n_first)
+            self.move_platens(solver, 0.0)
+            steps += n_first + solver.relax(ratio, o["max_relax_steps"], watch_failures=False)
+            if q0 <= 0:
+                return None
+            solver.mark_equilibrium(1)
+            while True:
+                m = self.measure(solver, model)
+                q = m["axial_stress_pa"] - s3
+                if solver.n_failed() - failed0 > PROBE_MAX_FAILURES * max(failed0, 1):
+                    if q > 0.5 * q0:
+                        return None  # damage grows while unloading: a collapse, not an elastic branch
+                    break  # unloading cracks near the end: the branch stops before them
+                for k in rows:
+                    rows[k].append(m[k])
+                if q <= 0.02 * q0 or m["load_n_per_m"] <= 0 or len(rows["step"]) > PROBE_MAX_SAMPLES:
+                    break
+                solver.predict(1.0)
+                steps += solver.relax(ratio, o["max_relax_steps"], watch_failures=False)
+                solver.mark_equilibrium(1)
+        finally:
+            checkpoint.restore(objects, snap)
+        strain = rows.get("specimen_axial_strain", rows["axial_strain"])
+        E_u, nu_u = energy.unloading_constants(strain, rows["lateral_strain"], rows["axial_stress_pa"])
+        summ = {"from_sample": int(sample), "axial_stress_pa": float(first["axial_stress_pa"]),
+                "unloading_modulus_pa": E_u, "unloading_poisson_ratio": nu_u,
+                "end_axial_stress_pa": float(rows["axial_stress_pa"][-1]), "samples": len(rows["step"]),
+                "steps": int(steps), "strain_source": "specimen" if "specimen_axial_strain" in rows else "platens"}
+        return {"rows": rows, "summary": summ}
 
     def run(self, out=None, progress=True, on_sample=None):
         self.init_runtime()
@@ -111,11 +229,12 @@ class PlatenTest(Scenario):
         self.prepare(solver, model)
         L = self.length_m
         speed = o["axial_strain_per_step"] * L * (1.0 if self.settings.mass_scaling else 1.0 / model.dt[None])
-        lvl0 = solver.platen_level(0) + solver.platen_level(1)
-        if lateral is not None:
-            left, right = lateral
-            x0l, x0r = asm.node_ref[left, 0].mean(), asm.node_ref[right, 0].mean()
-        rows = {k: [] for k in CURVE_COLUMNS}
+        self._lvl0 = solver.platen_level(0) + solver.platen_level(1)
+        self._lateral, self._gauge = lateral, self.gauge_nodes(asm)
+        rows = {k: [] for k in self.curve_columns()}
+        probe_every, probe_peak = float(o.get("unload_probe_every_pa", 0.0)), bool(o.get("unload_probe_peak", False))
+        probes, next_probe, maxima = [], probe_every, []
+        objects = {"model": model, "solver": solver}
         prog = Progress(progress)
         self.start_captures()
         peak, ipk, eps_peak = -np.inf, 0, 0.0
@@ -164,22 +283,20 @@ class PlatenTest(Scenario):
                 unstable = str(err)
                 unstable_before_peak = not (peak > 0 and rows["load_n_per_m"][-1] < peak)
                 break
-            ea = (solver.platen_level(0) + solver.platen_level(1) - lvl0) / L
-            el = 0.0
-            if lateral is not None:
-                x = model.positions()
-                el = ((x[right, 0].mean() - x0r) - (x[left, 0].mean() - x0l)) / self.width_m
-            load = 0.5 * (solver.platen_load(0) + solver.platen_load(1))
-            sa = self.stress_from_load(load)
-            e = solver.energies()
-            fc = model.failed_counts()
-            vals = (solver.steps, ea, el, ea - el, load, sa, fc["tension"], fc["shear"],
-                    solver.unbalanced_force_ratio(), e["external_work"], e["zone_strain"], e["contact_strain"],
-                    e["contact_dissipated"], e["damping_dissipated"], e["kinetic"])
-            for k, v in zip(rows, vals):
-                rows[k].append(v)
+            m = self.measure(solver, model)
+            for k in rows:
+                rows[k].append(m[k])
+            ea, load, sa, fc = m["axial_strain"], m["load_n_per_m"], m["axial_stress_pa"], m["_failed"]
+            if probe_every > 0 and sa >= next_probe and load > peak:  # on the way up: probe, then go on
+                pr = self.unload_probe(solver, model, len(rows["step"]) - 1, speed, objects)
+                if pr is not None:
+                    probes.append(pr)
+                while next_probe <= sa:
+                    next_probe += probe_every
             if load > peak:
                 peak, ipk, eps_peak = load, len(rows["step"]) - 1, ea
+                if probe_peak:  # the last few maxima: the peak itself may be a state about to collapse
+                    maxima = (maxima + [(ipk, checkpoint.snapshot(objects))])[-PEAK_PROBE_TRIES:]
                 if out is not None:
                     self.capture(model, ea, "peak", peak=True)
             if out is not None:
@@ -195,6 +312,15 @@ class PlatenTest(Scenario):
             if post or ea >= o["max_axial_strain"]:
                 break
         prog.done()
+        if maxima and not unstable_before_peak:  # probe the peak (or the last stable maximum before it)
+            end_snap = checkpoint.snapshot(objects)
+            for k, snap in reversed(maxima):
+                checkpoint.restore(objects, snap)
+                pr = self.unload_probe(solver, model, k, speed, objects)
+                if pr is not None:
+                    probes.append(pr)
+                    break
+            checkpoint.restore(objects, end_snap)
         wall = time.time() - t_start
         summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
                    **asm_summary, "grains_across": across, "minerals": [m.name for m in self.rock.minerals], "options": o,
@@ -203,6 +329,7 @@ class PlatenTest(Scenario):
                    "step_time_s": t_steps / max(solver.steps, 1), "first_batch_time_s_incl_compile": compiled_at,
                    "peak_load_n_per_m": peak, "axial_strain_at_peak": eps_peak, "step_at_peak": rows["step"][ipk],
                    **self.reduce(rows, ipk),
+                   **({"unload_probes": [p["summary"] for p in probes]} if probes else {}),
                    "failed_contacts": model.failed_counts(), "energy_j_per_m": solver.energies(),
                    "mass_scaling": self.settings.mass_scaling, "arch": self.arch, "precision": self.precision,
                    "stopped_by": (f"{UNSTABLE_BEFORE_PEAK if unstable_before_peak else UNSTABLE_AFTER_PEAK}: "
@@ -218,6 +345,8 @@ class PlatenTest(Scenario):
                 io.write_json(pathlib.Path(out) / "partial.json", {"partial": True, **summary})
             else:
                 self.write(out, summary, rows)
+                if probes:
+                    io.write_curves(pathlib.Path(out) / "unloading.csv", unloading_table(probes))
         if unstable_before_peak:
             where = (f"; the curves measured up to it are in {out}/curves.csv and partial.json"
                      if out is not None else "")

@@ -15,10 +15,21 @@ from . import io
 from .params import ParameterError
 
 
-
 def fields_of(obj) -> dict:
     """The Taichi fields held as attributes of ``obj`` (name -> field), in a fixed order."""
     return {k: v for k, v in sorted(vars(obj).items()) if isinstance(v, Field)}
+
+
+def snapshot(objects: dict) -> dict:
+    """In-memory copies of every Taichi field of ``objects`` (prefix -> object)."""
+    return {(p, k): f.to_numpy() for p, o in objects.items() for k, f in fields_of(o).items()}
+
+
+def restore(objects: dict, snap: dict) -> None:
+    """Write a ``snapshot`` back into the same objects."""
+    for p, o in objects.items():
+        for k, f in fields_of(o).items():
+            f.from_numpy(snap[(p, k)])
 
 
 def save(path, objects: dict, state: dict) -> pathlib.Path:

@@ -288,6 +288,9 @@ add(S, "text option outside its choices (`ucs`, `predictor = 'secant'`)",
 add(S, "negative confining pressure (`triaxial`, `confining_pa = -5e6`)",
     lambda t: TriaxialCompression(rock="coconino", options={"confining_pa": -5e6}),
     r"option confining_pa = -5000000\.0 Pa is outside its valid range \[0, inf[\])] Pa")
+add(S, "negative unloading-probe spacing (`triaxial`, `unload_probe_every_pa = -1e6`)",
+    lambda t: TriaxialCompression(rock="coconino", options={"unload_probe_every_pa": -1e6}),
+    r"option unload_probe_every_pa = -1000000\.0 Pa is outside its valid range \[0, inf[\])] Pa")
 add(S, "CSTBD `alpha = 1` (notch as long as the disc)",
     lambda t: CSTBD(rock="coconino", options={"alpha": 1.0}),
     r"option alpha = 1\.0 is outside its valid range \(0, 1\)")

@@ -207,7 +207,8 @@ def triaxial_run(tmp_path_factory):
     from taichi_rock import io
     out = tmp_path_factory.mktemp("triaxial")
     sc = scenarios.get("triaxial")(rock="coconino", resolution="coarse", seed=0,
-                                   options={"confining_pa": 10e6, "post_peak_drop": 0.1, "post_peak_strain": 5e-4})
+                                   options={"confining_pa": 10e6, "post_peak_drop": 0.1, "post_peak_strain": 5e-4,
+                                            "unload_probe_every_pa": 100e6, "unload_probe_peak": True})
     sc.run(out=out, progress=False)
     return out, io.read_curves(out / "curves.csv"), io.read_summary(out)
 
@@ -220,26 +221,86 @@ def test_simulated_damage_index_is_monotone_to_the_peak(triaxial_run):
 
 
 def test_curve_energy_matches_solver_account_up_to_the_peak(triaxial_run):
-    """Measured (coarse Coconino, s3 = 10 MPa, seed 0): work -0.5 % at the peak, 1.3 % at most
-    above 20 % of the peak; elastic -3.7 % at the peak. Without the platen-spring correction the
-    work is +2.1 % (the platen displacement includes the penalty springs)."""
+    """Measured (coarse Coconino, s3 = 10 MPa, seed 0): work from the specimen gauge -0.04 % at the
+    peak; from the platens -0.2 % with the platen-spring correction, +2.1 % without it (the platen
+    displacement includes the penalty springs); elastic -0.7 % at the peak."""
     _, c, s = triaxial_run
     r = energy.compare_with_solver(c, s)
-    assert r["platen_stiffness_source"] == "rock preset"
+    assert r["axial_strain_source"] == "specimen gauge" and r["elastic_constants"] == "unloading probes"
+    assert abs(r["rel_work_at_peak"]) < 1e-3
     assert r["max_abs_rel_work"] < 0.05
     assert r["max_abs_rel_elastic"] < 0.05
     # U_D is a difference of two nearly equal numbers: judge the gap against the work
     assert abs(r["dissipated_gap_over_work_at_peak"]) < 0.05
-    raw = energy.compare_with_solver(c, s, platen_correction=False)
-    assert raw["rel_work_at_peak"] > r["rel_work_at_peak"]
+    plat = energy.compare_with_solver(c, s, axial_strain="platens")
+    assert plat["platen_stiffness_source"] == "rock preset"
+    raw = energy.compare_with_solver(c, s, axial_strain="platens", platen_correction=False)
+    assert abs(raw["rel_work_at_peak"]) > abs(plat["rel_work_at_peak"]) > abs(r["rel_work_at_peak"])
 
 
-@pytest.mark.xfail(strict=True, reason="U_E from one initial E misses the softening of the damaged assembly: "
-               "near the peak the solver stores ~4 % more than s^2/(2E), which is ~100 % of U_D")
+def test_unloading_probes_recover_the_stored_energy(triaxial_run):
+    """The curve's U_E with each probe's unloading E_u, nu_u against the stored strain energy of the
+    probed state: measured -0.22 / -0.31 / -0.11 % at 100 / 201 / 301 MPa (peak 338 MPa). Where the
+    damage is large enough to judge (solver U_D > 1 % of the work: the 301 MPa probe) U_D agrees to
+    +1.5 %, against +130 % with the loading E and nu (Eq. 3.15 as the thesis applies it)."""
+    _, c, s = triaxial_run
+    probes = s["unload_probes"]
+    assert len(probes) >= 3 and all(p["end_axial_stress_pa"] < 0.1 * p["axial_stress_pa"] + 10e6 for p in probes)
+    assert all(p["unloading_modulus_pa"] < s["unload_probes"][0]["unloading_modulus_pa"] * 1.001 for p in probes)
+    r = energy.compare_with_solver(c, s)
+    assert np.max(np.abs(r["probe_rel_elastic"])) < 0.005
+    k = r["probe_samples"]
+    judged = r["solver_dissipated"][k] > 0.01 * r["solver_work"][k]
+    assert judged.any()
+    assert np.all(np.abs(r["probe_rel_dissipated"][judged]) < 0.05)
+    loading = energy.compare_with_solver(c, s, unloading=False)
+    assert np.all(loading["rel_dissipated"][k[judged]] > 0.5)
+
+
+@pytest.mark.xfail(strict=True, reason="the states within ~10 % of the peak break contacts when they are unloaded "
+                   "(a Felicity effect), so no clean unloading probe exists there; the last one (301 MPa of 338) "
+                   "leaves E_u stale by ~1 %: U_D +23 % at the peak (+130 % with the loading E)")
 def test_curve_dissipation_matches_solver_within_5_percent(triaxial_run):
     _, c, s = triaxial_run
     r = energy.compare_with_solver(c, s)
     assert abs(r["rel_dissipated_at_peak"]) < 0.05
+
+
+def test_unloading_probes_leave_the_loading_path_unchanged():
+    """A probe unloads a copy of the state and restores it bit for bit: the curves with and without probes
+    are identical (CPU, same seed)."""
+    import scenarios
+    opts = {"max_axial_strain": 2e-3}
+    runs = []
+    for probe in (0.0, 25e6):
+        sc = scenarios.get("ucs")(rock="coconino", resolution="coarse", seed=1,
+                                  options={**opts, "unload_probe_every_pa": probe})
+        summary = sc.run(out=None, progress=False)
+        runs.append((sc.curves, summary))
+    (c0, s0), (c1, s1) = runs
+    assert "unload_probes" not in s0 and len(s1["unload_probes"]) >= 2
+    for k in c0:
+        assert np.array_equal(np.asarray(c0[k]), np.asarray(c1[k])), k
+    assert s1["unload_probes"][0]["strain_source"] == "specimen"
+
+
+def test_unloading_constants_and_damaged_elastic_energy():
+    """Exact answers: a branch of slope E and lateral slope nu; and a curve whose elastic energy
+    follows an unloading modulus falling with stress gives U_E = s^2/(2 E_u(s)) exactly."""
+    e = np.linspace(1e-3, 0, 21)
+    assert energy.unloading_constants(e, 0.3 * e, 40e9 * e) == pytest.approx((40e9, 0.3))
+    with pytest.raises(ValueError, match="three samples"):
+        energy.unloading_constants(e[:2], e[:2], e[:2])
+    with pytest.raises(ValueError, match="non-positive slope"):
+        energy.unloading_constants(e, e, -e)
+    E_k, nu_k = energy.constants_along_loading([0, 50e6, 100e6, 150e6], 40e9, 0.2, [100e6], [30e9], [0.4])
+    assert E_k == pytest.approx([40e9, 35e9, 30e9, 30e9]) and nu_k == pytest.approx([0.2, 0.3, 0.4, 0.4])
+    s = np.linspace(0, 100e6, 101)
+    Eu = np.interp(s, [0, 100e6], [40e9, 30e9])
+    en = energy.energy_densities(s / Eu, np.zeros_like(s), s, 0.0, 40e9, 0.0, dimension=2,
+                                 unloading=([100e6], [30e9], [0.0]))
+    assert en.elastic == pytest.approx(s ** 2 / (2 * Eu), rel=1e-12)
+    assert en.youngs_modulus_pa == 40e9
 
 
 # --------------------------------------------------------------------- command line

@@ -58,18 +58,24 @@ def load_results_folder(folder, platen_correction=True):
         raise ValueError(f"{folder}/curves.csv lacks {missing}: analyse reads compression tests (ucs, triaxial)")
     s3 = float(summary.get("confining_pa", summary.get("options", {}).get("confining_pa", 0.0)) or 0.0)
     s1 = curves["axial_stress_pa"]
-    e1 = curves["axial_strain"].copy()
     c, c_source = None, "off"
-    if platen_correction:
-        c, c_source = energy.platen_strain_per_pa(curves, summary, energy.specimen_area_m2(summary))
-        if c is not None:
-            e1 = e1 - c * (s1 - s1[0])
+    if "specimen_axial_strain" in curves:  # a gauge on the specimen: no platen springs in it
+        e1, c_source = curves["specimen_axial_strain"].copy(), "specimen gauge"
+    else:
+        e1 = curves["axial_strain"].copy()
+        if platen_correction:
+            c, c_source = energy.platen_strain_per_pa(curves, summary, energy.specimen_area_m2(summary))
+            if c is not None:
+                e1 = e1 - c * (s1 - s1[0])
     data = {"axial_strain": e1, "lateral_strain": curves["lateral_strain"], "axial_stress_pa": s1,
             "confining_pa": s3, "volumetric_strain": e1 - curves["lateral_strain"], "dimension": 2,
             "source": {"kind": "results folder", "path": str(folder), "scenario": summary.get("scenario"),
                        "rock": summary.get("rock"), "platen_strain_per_pa": c, "platen_stiffness_source": c_source}}
     if "failed_tension" in curves and "failed_shear" in curves:
         data["failed_contacts"] = curves["failed_tension"] + curves["failed_shear"]
+    probes = energy.probes_of(summary)
+    if probes is not None:
+        data["unloading"] = probes[:3]
     return data, curves, summary
 
 
@@ -149,7 +155,8 @@ def analyse(data, youngs_modulus_pa=None, poisson_ratio=None, window=(0.1, 0.5),
     s3, dim = float(data.get("confining_pa", 0.0)), int(data["dimension"])
     if len(s1) < 5:
         raise ValueError(f"only {len(s1)} samples up to the peak: too few to analyse")
-    en = energy.energy_densities(e1, el, s1, s3, youngs_modulus_pa, poisson_ratio, dim, window=window)
+    en = energy.energy_densities(e1, el, s1, s3, youngs_modulus_pa, poisson_ratio, dim, window=window,
+                                 unloading=data.get("unloading"))
     et = damage.tangent_modulus(e1, s1, half_window)
     et0 = damage.reference_modulus(et, s1, ipk)
     de = damage.modulus_damage_index(et, et0)
@@ -254,7 +261,8 @@ def write_outputs(out_dir, result, series, comparison=None):
 def _comparison_summary(cmp_):
     keys = ("rel_work_at_peak", "rel_elastic_at_peak", "rel_dissipated_at_peak", "max_abs_rel_work",
             "max_abs_rel_elastic", "max_abs_rel_dissipated", "dissipated_gap_over_work_at_peak", "youngs_modulus_pa",
-            "poisson_ratio", "platen_strain_per_pa", "platen_stiffness_source")
+            "poisson_ratio", "platen_strain_per_pa", "platen_stiffness_source", "axial_strain_source",
+            "elastic_constants")
     out = {k: cmp_[k] for k in keys}
     out["at_peak_j_per_m3"] = {k: float(cmp_[k][-1]) for k in ("curve_work", "solver_work", "curve_elastic",
                                                                "solver_elastic", "curve_dissipated",

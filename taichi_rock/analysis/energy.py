@@ -62,6 +62,8 @@ __all__ = [
     "energy_densities",
     "EnergyDensities",
     "elastic_constants_from_curve",
+    "unloading_constants",
+    "constants_along_loading",
     "eq_3_17",
     "eq_3_18",
     "fit_eq_3_17",
@@ -72,6 +74,7 @@ __all__ = [
     "platen_stiffness_from_rock",
     "platen_strain_per_pa",
     "compare_with_solver",
+    "probes_of",
 ]
 
 _LABDATA = pathlib.Path(__file__).resolve().parents[1] / "labdata" / "thesis_fit_parameters.csv"
@@ -158,6 +161,42 @@ def elastic_constants_from_curve(axial_strain, lateral_strain, axial_stress_pa, 
     return float(E), float(nu)
 
 
+def unloading_constants(axial_strain, lateral_strain, axial_stress_pa):
+    """Unloading modulus E_u and Poisson's ratio nu_u of one unloading branch, by linear least
+    squares over all of its samples: E_u = d s1 / d eps1, nu_u = d lateral / d eps1 (2D runs:
+    the apparent plane-strain values, like ``elastic_constants_from_curve``). Returns (E_u, nu_u).
+
+    Why least squares over the whole branch: a damaged specimen unloads stiffly at first and
+    softer near zero stress (sliding cracks run back). On a coarse Coconino triaxial test
+    (s3 = 10 MPa, seed 0) the stored strain energy at 0.8 / 0.9 / 0.97 of the peak was
+    reproduced by the fitted E_u, nu_u to 0.21 / 0.14 / 0.17 %, by the chord between the
+    branch's end points to 0.43 / 0.50 / 0.56 %, and by the loading E, nu to 1.5 / 3.2 / 3.5 %.
+    """
+    e1 = np.asarray(axial_strain, float)
+    el = np.asarray(lateral_strain, float)
+    s1 = np.asarray(axial_stress_pa, float)
+    if len(e1) < 3 or np.ptp(e1) <= 0:
+        raise ValueError("an unloading branch needs at least three samples with a strain range")
+    E = np.polyfit(e1, s1, 1)[0]
+    nu = np.polyfit(e1, el, 1)[0]
+    if E <= 0:
+        raise ValueError(f"the unloading branch has a non-positive slope ({E:.3g} Pa): not an elastic unloading")
+    return float(E), float(nu)
+
+
+def constants_along_loading(axial_stress_pa, youngs_modulus_pa, poisson_ratio, probe_stress_pa, probe_modulus_pa,
+                            probe_poisson_ratio):
+    """E and nu per sample of a loading curve from unloading probes (cyclic tests or the solver's
+    probes): piecewise linear in the axial stress through the loading constants at the first
+    sample and each probe, held constant beyond the last one. Returns (E array, nu array)."""
+    s1 = np.asarray(axial_stress_pa, float)
+    ps = np.concatenate([[s1[0]], np.asarray(probe_stress_pa, float)])
+    pe = np.concatenate([[youngs_modulus_pa], np.asarray(probe_modulus_pa, float)])
+    pn = np.concatenate([[poisson_ratio], np.asarray(probe_poisson_ratio, float)])
+    order = np.argsort(ps, kind="stable")
+    return np.interp(s1, ps[order], pe[order]), np.interp(s1, ps[order], pn[order])
+
+
 @dataclass
 class EnergyDensities:
     """Energy densities of one test, one value per sample [J/m^3].
@@ -175,12 +214,20 @@ class EnergyDensities:
 
 
 def energy_densities(axial_strain, lateral_strain, axial_stress_pa, confining_pa=0.0, youngs_modulus_pa=None,
-                     poisson_ratio=None, dimension=3, initial_work_j_per_m3=None, window=(0.1, 0.5)):
+                     poisson_ratio=None, dimension=3, initial_work_j_per_m3=None, window=(0.1, 0.5),
+                     unloading=None):
     """U_F (Eq. 3.12), U_E (Eq. 3.15) and U_D (Eq. 3.16) of a test, one value per sample.
 
     E and mu default to ``elastic_constants_from_curve`` (linear fit over ``window`` of the
     peak deviatoric stress). The first sample is taken as undamaged (U_F(0) = U_E(0)) unless
     ``initial_work_j_per_m3`` is given.
+
+    ``unloading``: (axial stress, E_u, nu_u) of unloading branches (cyclic lab tests, or the
+    solver's probes). Then U_E uses the unloading constants, interpolated in stress by
+    ``constants_along_loading``: Xie et al. (2009) define U_E with the unloading modulus, which
+    the thesis's Eq. 3.15 replaces by the initial E. With damage the two differ, and U_D, the
+    small difference U_F - U_E, differs by much more (docs/damage.md). The returned
+    ``youngs_modulus_pa`` and ``poisson_ratio`` stay the loading ones.
     """
     s1 = np.asarray(axial_stress_pa, float)
     s3 = np.broadcast_to(np.asarray(confining_pa, float), s1.shape)
@@ -188,7 +235,11 @@ def energy_densities(axial_strain, lateral_strain, axial_stress_pa, confining_pa
         E_fit, nu_fit = elastic_constants_from_curve(axial_strain, lateral_strain, s1, s3, window)
         youngs_modulus_pa = E_fit if youngs_modulus_pa is None else youngs_modulus_pa
         poisson_ratio = nu_fit if poisson_ratio is None else poisson_ratio
-    ue = elastic_energy_density(s1, s3, youngs_modulus_pa, poisson_ratio, dimension)
+    if unloading is None:
+        ue = elastic_energy_density(s1, s3, youngs_modulus_pa, poisson_ratio, dimension)
+    else:
+        E_k, nu_k = constants_along_loading(s1, youngs_modulus_pa, poisson_ratio, *unloading)
+        ue = np.array([elastic_energy_density(a, b, e, n, dimension) for a, b, e, n in zip(s1, s3, E_k, nu_k)])
     w0 = ue[0] if initial_work_j_per_m3 is None else float(initial_work_j_per_m3)
     uf = outer_work_density(axial_strain, lateral_strain, s1, s3, dimension, w0)
     return EnergyDensities(uf, ue, uf - ue, float(youngs_modulus_pa), float(poisson_ratio), dimension,
@@ -372,8 +423,20 @@ def platen_strain_per_pa(curves, summary, area, platen_stiffness_pa_per_m=None):
     return 2.0 * float(u) / (area * s_final ** 2), "final platen-spring energy"
 
 
+def probes_of(summary):
+    """The unloading probes of a results folder's summary.json as (stress, E_u, nu_u, sample)
+    arrays, or None if the run had none."""
+    pr = summary.get("unload_probes") or []
+    if not pr:
+        return None
+    col = lambda k: np.array([p[k] for p in pr], float)  # noqa: E731
+    return (col("axial_stress_pa"), col("unloading_modulus_pa"), col("unloading_poisson_ratio"),
+            col("from_sample").astype(int))
+
+
 def compare_with_solver(curves, summary, youngs_modulus_pa=None, poisson_ratio=None, platen_correction=True,
-                        platen_stiffness_pa_per_m=None, window=(0.1, 0.5)):
+                        platen_stiffness_pa_per_m=None, window=(0.1, 0.5), axial_strain="specimen",
+                        unloading=True):
     """Curve-based energy densities (2D, Eqs. 3.12-3.16) against the solver's energy account.
 
     ``curves``: the columns of a results folder's curves.csv (``taichi_rock.io.read_curves``);
@@ -384,16 +447,22 @@ def compare_with_solver(curves, summary, youngs_modulus_pa=None, poisson_ratio=N
     * dissipated: U_D(k) - U_D(0)  vs  increase of (contact + damping dissipation + kinetic)/A
 
     The curves start after the hydrostatic phase, hence increments from the first sample.
-    The axial strain in curves.csv is the platen displacement, which includes the penalty
-    springs between platens and specimen; the solver's external work is done on the nodes
-    and excludes them. With ``platen_correction`` the axial strain is reduced by
-    ``c (s1 - s1(0))``, c = 2/(k_p H) (``platen_strain_per_pa``), before E, nu and the
-    integrals are computed.
+
+    Axial strain. ``axial_strain="specimen"`` uses the ``specimen_axial_strain`` column (a gauge
+    on the specimen) where the curves have it. Otherwise (or with ``"platens"``) the platen
+    displacement is used; it includes the penalty springs between platens and specimen, which
+    the solver's external work (done on the nodes) excludes, so with ``platen_correction`` the
+    strain is reduced by ``c (s1 - s1(0))``, c = 2/(k_p H) (``platen_strain_per_pa``).
+
+    Elastic constants. With ``unloading`` and unloading probes in the summary (options
+    ``unload_probe_every_pa`` / ``unload_probe_peak``), U_E uses the probes' E_u, nu_u
+    (``energy_densities(unloading=...)``); otherwise the loading E', nu' over ``window``.
 
     Returns a dict of arrays (``curve_*``, ``solver_*``, ``rel_*`` = curve/solver - 1) for the
     samples up to the peak, and ``max_abs_rel_*`` over the samples where the axial stress
-    exceeds 20 % of the peak (the first samples are tiny numbers), ``rel_*_at_peak``, and
-    ``dissipated_gap_over_work_at_peak`` = (curve - solver dissipated)/work at the peak.
+    exceeds 20 % of the peak (the first samples are tiny numbers), ``rel_*_at_peak``,
+    ``dissipated_gap_over_work_at_peak`` = (curve - solver dissipated)/work at the peak, and
+    with probes ``probe_samples`` / ``probe_rel_*`` at the probed samples up to the peak.
     """
     A = specimen_area_m2(summary)
     s1 = np.asarray(curves["axial_stress_pa"], float)
@@ -401,13 +470,24 @@ def compare_with_solver(curves, summary, youngs_modulus_pa=None, poisson_ratio=N
     sl = slice(0, ipk + 1)
     s1 = s1[sl]
     s3 = float(summary.get("confining_pa", summary.get("options", {}).get("confining_pa", 0.0)) or 0.0)
-    e1 = np.asarray(curves["axial_strain"], float)[sl]
     el = np.asarray(curves["lateral_strain"], float)[sl]
-    c, c_source = (platen_strain_per_pa(curves, summary, A, platen_stiffness_pa_per_m) if platen_correction
-                   else (None, "off"))
-    if c is not None:
-        e1 = e1 - c * (s1 - s1[0])
-    en = energy_densities(e1, el, s1, s3, youngs_modulus_pa, poisson_ratio, dimension=2, window=window)
+    if axial_strain not in ("specimen", "platens"):
+        raise ValueError(f"axial_strain must be 'specimen' or 'platens', got {axial_strain!r}")
+    c, c_source = None, "off"
+    if axial_strain == "specimen" and "specimen_axial_strain" in curves:
+        e1, c_source = np.asarray(curves["specimen_axial_strain"], float)[sl], "specimen gauge"
+    else:
+        e1 = np.asarray(curves["axial_strain"], float)[sl]
+        if platen_correction:
+            c, c_source = platen_strain_per_pa(curves, summary, A, platen_stiffness_pa_per_m)
+        if c is not None:
+            e1 = e1 - c * (s1 - s1[0])
+    probes = probes_of(summary) if unloading else None
+    if probes is not None:
+        keep = probes[3] <= ipk
+        probes = tuple(a[keep] for a in probes) if keep.any() else None
+    en = energy_densities(e1, el, s1, s3, youngs_modulus_pa, poisson_ratio, dimension=2, window=window,
+                          unloading=None if probes is None else probes[:3])
     col = lambda k: np.asarray(curves[k], float)[sl] / A  # noqa: E731
     w = col("external_work_j_per_m")
     stored = col("zone_strain_energy_j_per_m") + col("contact_strain_energy_j_per_m")
@@ -430,6 +510,16 @@ def compare_with_solver(curves, summary, youngs_modulus_pa=None, poisson_ratio=N
     gap = out["curve_dissipated"][-1] - out["solver_dissipated"][-1]
     w_pk = out["solver_work"][-1]
     out["dissipated_gap_over_work_at_peak"] = float(gap / w_pk) if w_pk else float("nan")
+    if probes is not None:
+        k = probes[3]
+        out["probe_samples"] = k
+        out["probe_axial_stress_pa"] = s1[k]
+        for q in ("work", "elastic", "dissipated"):
+            out[f"probe_rel_{q}"] = out[f"rel_{q}"][k]
+        out["probe_dissipated_gap_over_work"] = (out["curve_dissipated"][k] - out["solver_dissipated"][k]) / \
+            np.where(out["solver_work"][k] != 0, out["solver_work"][k], np.nan)
     out.update(youngs_modulus_pa=en.youngs_modulus_pa, poisson_ratio=en.poisson_ratio, confining_pa=s3,
-               platen_strain_per_pa=c, platen_stiffness_source=c_source, peak_index=ipk, area_m2=A)
+               platen_strain_per_pa=c, platen_stiffness_source=c_source, axial_strain_source=c_source,
+               elastic_constants="unloading probes" if probes is not None else "loading curve",
+               peak_index=ipk, area_m2=A)
     return out
