@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 from taichi_rock import checkpoint, io
+from taichi_rock.analysis import energy
 from taichi_rock.model import Model
 from taichi_rock.solver import NumericalError, Solver
 
@@ -31,7 +32,7 @@ UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # its pre-peak cur
 # a peak state that collapses when unloaded is passed over for the maximum before it, this many at most
 PEAK_PROBE_TRIES = 4
 # an unloading probe during which more than this fraction of the contacts failed at its start newly fail
-# is a collapse, not an elastic unloading branch (the coarse Coconino peak states that unload cleanly add 0)
+# has left the elastic branch (near the peak, unloading breaks contacts that holding does not: docs/energy.md)
 PROBE_MAX_FAILURES = 0.01
 # the probe's first increment is this many loading increments (``sample_every`` steps) of platen motion
 # back; each later one repeats it as an elastic-predictor jump. Jumps scaled up beyond one increment broke
@@ -162,7 +163,6 @@ class PlatenTest(Scenario):
         the next increment of loading collapses, and so does unloading) and the probe gives None.
         Returns {"rows", "summary"}: the branch and its unloading modulus and Poisson's ratio
         (``energy.unloading_constants``)."""
-        from taichi_rock.analysis import energy
         o = self.opts
         snap = checkpoint.snapshot(objects)
         try:
