@@ -326,6 +326,9 @@ def test_cli_writes_analysis_of_a_results_folder(triaxial_run, capsys):
     assert a["thresholds"]["volumetric_reversal"]["stress_pa"] == pytest.approx(
         summary["volumetric_reversal_stress_pa"])
     assert abs(a["solver_comparison"]["rel_work_at_peak"]) < 0.05
+    assert a["solver_comparison"]["elastic_constants"] == "unloading probes"
+    d_eu = a["unloading"]["D_Eu"]  # damage from the unloading modulus grows on the way to the peak
+    assert len(d_eu) == len(summary["unload_probes"]) and np.all(np.diff(d_eu) > 0) and 0 < d_eu[-1] < 0.2
     assert (out / "pictures" / "damage.png").stat().st_size > 0
     assert (out / "pictures" / "energy_densities.png").stat().st_size > 0
     assert "MPa" in capsys.readouterr().out

@@ -217,6 +217,12 @@ def analyse(data, youngs_modulus_pa=None, poisson_ratio=None, window=(0.1, 0.5),
         "damage_at": at,
         "fits": fits,
     }
+    if data.get("unloading") is not None:  # cyclic lab data or the solver's probes
+        ps, pe, pn = (np.asarray(a, float) for a in data["unloading"])
+        result["unloading"] = {
+            "note": "U_E uses these unloading constants (interpolated in stress); D_Eu = 1 - E_u / E (loading E)",
+            "axial_stress_pa": ps, "unloading_modulus_pa": pe, "unloading_poisson_ratio": pn,
+            "D_Eu": 1.0 - pe / en.youngs_modulus_pa}
     series = {"axial_strain": e1, "lateral_strain": el, "volumetric_strain": ev, "axial_stress_pa": s1,
               "outer_work_j_per_m3": en.outer_work, "elastic_j_per_m3": en.elastic,
               "dissipated_j_per_m3": en.dissipated, "tangent_modulus_pa": et, "DW": dw, "DE": de}
