@@ -32,12 +32,15 @@ UNSTABLE_AFTER_PEAK = "numerical instability after the peak"  # its pre-peak cur
 # a peak state that collapses when unloaded is passed over for the maximum before it, this many at most
 PEAK_PROBE_TRIES = 4
 # an unloading probe during which more than this fraction of the contacts failed at its start newly fail
-# has left the elastic branch (near the peak, unloading breaks contacts that holding does not: docs/energy.md)
-PROBE_MAX_FAILURES = 0.01
-# the probe's first increment is this many loading increments (``sample_every`` steps) of platen motion
-# back; each later one repeats it as an elastic-predictor jump. Jumps scaled up beyond one increment broke
-# contacts that stepping does not (coarse Kirchberg, s3 = 20 MPa, probes at 0.6 and 0.75 of the peak)
-PROBE_FIRST_INCREMENT = 1
+# has left the elastic branch (near the peak, unloading breaks contacts that holding does not: docs/energy.md).
+# 1 % rejected every probe but one on Coconino at the thesis resolution (s3 = 10 MPa: U_D at the peak +88 %);
+# 5 % accepts one at 99.7 % of the peak (-12 %) and changes one peak result of docs/energy_probes.md
+PROBE_MAX_FAILURES = 0.05
+# each increment of a probe moves the platens back for this many x ``sample_every`` steps, then relaxes.
+# No elastic-predictor jumps: jumping a damaged specimen by its last unloading increment breaks contacts
+# that stepping does not (Coconino, thesis resolution, s3 = 10 MPa, probe at 200 MPa: E_u 20.1 GPa and
+# nu_u 1.82 with jumps, 29.3 GPa and 0.49 stepping)
+PROBE_INCREMENT = 2
 PROBE_MAX_SAMPLES = 1000
 
 # below this many grains across, columns of unbreakable grains can lock between the platens
@@ -155,9 +158,8 @@ class PlatenTest(Scenario):
         of its start (or the platens lose contact), in relaxed increments, then put the state
         back exactly as it was.
 
-        The first increment moves the platens back at ``speed`` for ``PROBE_FIRST_INCREMENT`` x
-        ``sample_every`` steps; each later one is an elastic-predictor jump (``Solver.predict``)
-        by the last increment, then a relaxation. Where more than ``PROBE_MAX_FAILURES`` of the
+        Each increment moves the platens back at ``speed`` for ``PROBE_INCREMENT`` x
+        ``sample_every`` steps, then relaxes. Where more than ``PROBE_MAX_FAILURES`` of the
         contacts failed at its start have newly failed, the branch ends; if that happens before
         half of the deviatoric stress is off, the state was not a stable equilibrium (at the peak
         the next increment of loading collapses, and so does unloading) and the probe gives None.
@@ -172,16 +174,14 @@ class PlatenTest(Scenario):
             rows = {k: [v] for k, v in first.items() if k != "_failed"}
             q0 = first["axial_stress_pa"] - s3
             failed0, steps = solver.n_failed(), 0
-            solver.mark_equilibrium(0)
-            n_first = PROBE_FIRST_INCREMENT * int(o["sample_every"])
-            self.move_platens(solver, -speed)
-            solver.advance(n_first)
-            self.move_platens(solver, 0.0)
-            steps += n_first + solver.relax(ratio, o["max_relax_steps"], watch_failures=False)
             if q0 <= 0:
                 return None
-            solver.mark_equilibrium(1)
+            n_inc = PROBE_INCREMENT * int(o["sample_every"])
             while True:
+                self.move_platens(solver, -speed)
+                solver.advance(n_inc)
+                self.move_platens(solver, 0.0)
+                steps += n_inc + solver.relax(ratio, o["max_relax_steps"], watch_failures=False)
                 m = self.measure(solver, model)
                 q = m["axial_stress_pa"] - s3
                 if solver.n_failed() - failed0 > PROBE_MAX_FAILURES * max(failed0, 1):
@@ -192,9 +192,6 @@ class PlatenTest(Scenario):
                     rows[k].append(m[k])
                 if q <= 0.02 * q0 or m["load_n_per_m"] <= 0 or len(rows["step"]) > PROBE_MAX_SAMPLES:
                     break
-                solver.predict(1.0)
-                steps += solver.relax(ratio, o["max_relax_steps"], watch_failures=False)
-                solver.mark_equilibrium(1)
         finally:
             checkpoint.restore(objects, snap)
         strain = rows.get("specimen_axial_strain", rows["axial_strain"])

@@ -240,9 +240,10 @@ def test_curve_energy_matches_solver_account_up_to_the_peak(triaxial_run):
 
 def test_unloading_probes_recover_the_stored_energy(triaxial_run):
     """The curve's U_E with each probe's unloading E_u, nu_u against the stored strain energy of the
-    probed state: measured -0.22 / -0.31 / -0.11 % at 100 / 201 / 301 MPa (peak 338 MPa). Where the
-    damage is large enough to judge (solver U_D > 1 % of the work: the 301 MPa probe) U_D agrees to
-    +1.5 %, against +130 % with the loading E and nu (Eq. 3.15 as the thesis applies it)."""
+    probed state: measured -0.2 / -0.3 / -0.1 / -0.2 % at 100 / 201 / 301 / 337 MPa (peak 338 MPa). Where
+    the damage is large enough to judge (solver U_D > 1 % of the work: the 301 and 337 MPa probes) U_D
+    agrees to +1.9 / +3.4 %, against +102 / +131 % with the loading E and nu (Eq. 3.15 as the thesis
+    applies it)."""
     _, c, s = triaxial_run
     probes = s["unload_probes"]
     assert len(probes) >= 3 and all(p["end_axial_stress_pa"] < 0.1 * p["axial_stress_pa"] + 10e6 for p in probes)
@@ -257,13 +258,16 @@ def test_unloading_probes_recover_the_stored_energy(triaxial_run):
     assert np.all(loading["rel_dissipated"][k[judged]] > 0.5)
 
 
-@pytest.mark.xfail(strict=True, reason="the states within ~10 % of the peak break contacts when they are unloaded "
-                   "(a Felicity effect), so no clean unloading probe exists there; the last one (301 MPa of 338) "
-                   "leaves E_u stale by ~1 %: U_D +23 % at the peak (+130 % with the loading E)")
-def test_curve_dissipation_matches_solver_within_5_percent(triaxial_run):
+def test_curve_dissipation_at_the_peak_with_unloading_probes(triaxial_run):
+    """Measured on this run: U_D at the peak +3.1 % with the probes (the peak probe falls back to the
+    maximum at 336.9 MPa, the peak state itself breaks contacts when unloaded), +131 % with the loading
+    E and nu. Over the 7 coarse runs of docs/energy_probes.md it holds in 2 of 7 (+3.0, +3.1 %; the
+    others -24 to +139 %): issue #7 item 2 is not met in general."""
     _, c, s = triaxial_run
     r = energy.compare_with_solver(c, s)
+    assert r["probe_samples"][-1] >= r["peak_index"] - 2
     assert abs(r["rel_dissipated_at_peak"]) < 0.05
+    assert energy.compare_with_solver(c, s, unloading=False)["rel_dissipated_at_peak"] > 0.5
 
 
 def test_unloading_probes_leave_the_loading_path_unchanged():
