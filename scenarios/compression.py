@@ -11,7 +11,7 @@ displacement of the top and bottom boundary nodes, like a gauge glued on the spe
 of the platen penalty springs) beside the platen strain. Optional unloading probes
 (``unload_probe_every_pa``, ``unload_probe_peak``) unload an in-memory copy of a loaded
 state and give its unloading modulus E_u and Poisson's ratio: with them the curve's elastic
-energy U_E = f(s1, s3, E_u, nu_u) matches the stored strain energy (docs/damage.md).
+energy U_E = f(s1, s3, E_u, nu_u) matches the stored strain energy to ~0.25 % (median; docs/energy.md).
 """
 from __future__ import annotations
 

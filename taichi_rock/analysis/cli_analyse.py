@@ -26,9 +26,11 @@ crack initiation and damage stresses and the volumetric reversal; Eq. 3.17 fits 
 and E_T(s1) with r^2; for results folders the comparison of the curve-based densities with
 the solver's energy account (``energy.compare_with_solver``).
 
-For a results folder the axial strain is first corrected for the penalty springs between
+For a results folder the axial strain is the specimen gauge (``specimen_axial_strain``) where
+curves.csv has it; otherwise the platen strain corrected for the penalty springs between
 platens and specimen (``energy.platen_strain_per_pa``), so that strains, moduli and energies
-describe the specimen; ``--no-platen-correction`` switches this off.
+describe the specimen (``--no-platen-correction`` switches the correction off). Where the run
+has unloading probes, U_E uses their E_u, nu_u and ``analysis.json`` lists them with D_Eu.
 """
 from __future__ import annotations
 

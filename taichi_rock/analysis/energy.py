@@ -226,7 +226,7 @@ def energy_densities(axial_strain, lateral_strain, axial_stress_pa, confining_pa
     solver's probes). Then U_E uses the unloading constants, interpolated in stress by
     ``constants_along_loading``: Xie et al. (2009) define U_E with the unloading modulus, which
     the thesis's Eq. 3.15 replaces by the initial E. With damage the two differ, and U_D, the
-    small difference U_F - U_E, differs by much more (docs/damage.md). The returned
+    small difference U_F - U_E, differs by much more (docs/energy.md). The returned
     ``youngs_modulus_pa`` and ``poisson_ratio`` stay the loading ones.
     """
     s1 = np.asarray(axial_stress_pa, float)
