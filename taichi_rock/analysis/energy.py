@@ -123,13 +123,14 @@ def elastic_energy_density(axial_stress_pa, confining_pa, youngs_modulus_pa, poi
 
     3D (Eq. 3.15): ``[s1^2 + 2 (1 - mu) s3^2 - 4 mu s1 s3] / (2E)``.
     2D plane strain with apparent E', nu': ``[s1^2 + s3^2 - 2 nu' s1 s3] / (2E')``.
+    E and mu are scalars or one value per sample (e.g. unloading constants along a curve).
     """
     _check_dimension(dimension)
     s1 = np.asarray(axial_stress_pa, float)
     s3 = np.asarray(confining_pa, float)
-    E, mu = float(youngs_modulus_pa), float(poisson_ratio)
-    if E <= 0:
-        raise ValueError(f"Young's modulus must be positive, got {E} Pa")
+    E, mu = np.asarray(youngs_modulus_pa, float), np.asarray(poisson_ratio, float)
+    if np.any(E <= 0):
+        raise ValueError(f"Young's modulus must be positive, got {E.min() if E.ndim else float(E)} Pa")
     if dimension == 3:
         return (s1 ** 2 + 2.0 * (1.0 - mu) * s3 ** 2 - 4.0 * mu * s1 * s3) / (2.0 * E)
     return (s1 ** 2 + s3 ** 2 - 2.0 * mu * s1 * s3) / (2.0 * E)
@@ -239,7 +240,7 @@ def energy_densities(axial_strain, lateral_strain, axial_stress_pa, confining_pa
         ue = elastic_energy_density(s1, s3, youngs_modulus_pa, poisson_ratio, dimension)
     else:
         E_k, nu_k = constants_along_loading(s1, youngs_modulus_pa, poisson_ratio, *unloading)
-        ue = np.array([elastic_energy_density(a, b, e, n, dimension) for a, b, e, n in zip(s1, s3, E_k, nu_k)])
+        ue = elastic_energy_density(s1, s3, E_k, nu_k, dimension)
     w0 = ue[0] if initial_work_j_per_m3 is None else float(initial_work_j_per_m3)
     uf = outer_work_density(axial_strain, lateral_strain, s1, s3, dimension, w0)
     return EnergyDensities(uf, ue, uf - ue, float(youngs_modulus_pa), float(poisson_ratio), dimension,
