@@ -534,8 +534,9 @@ class Solver:
 
     def check_health(self, folder=None, max_overlap_ratio: float = 0.5):
         """Raise :class:`NumericalError` on NaN/inf positions or velocities, or on a contact
-        squeezed beyond ``max_overlap_ratio`` of its tributary length (far outside its elastic
-        range: an unstable step or a loading far too fast). With ``folder``, the state is saved
+        squeezed beyond ``max_overlap_ratio`` of its tributary length, or of a tenth of the
+        median tributary length where it is shorter (far outside its elastic range: an unstable
+        step or a loading far too fast). With ``folder``, the state is saved
         to ``folder/failed_state.npz`` first."""
         import numpy as np
         m = self.m
@@ -555,7 +556,11 @@ class Solver:
         else:
             un = m.un.to_numpy()[: m.C]
             active = (m.contact_states() == 0) | (m.sn.to_numpy()[: m.C] < 0)  # carrying a normal force
-            ratio = np.where(active, -un / m.assembly.sc_length, 0.0)
+            # a sliver contact (an edge the tessellation could not collapse, e.g. 1e-8 m at a
+            # boundary corner) is measured against a tenth of the median contact length: an
+            # overlap of half of that is still far outside the elastic range of any contact
+            length = np.maximum(m.assembly.sc_length, 0.1 * np.median(m.assembly.sc_length))
+            ratio = np.where(active, -un / length, 0.0)
             if ratio.max(initial=0.0) > max_overlap_ratio:
                 c = int(np.argmax(ratio))
                 g = m.assembly.sc_grains[c]

@@ -159,8 +159,10 @@ def test_gauss_newton_iteration_recentres_the_emulator_and_counts_its_runs():
     res = diagnose.diagnose(sim, cal, held, iterations=1, verify_seeds=1, progress=lambda m: None)
     per = 6  # runs (conditions) per parameter set
     assert res["plan"]["iterations"] == 1
-    # 3 noise seeds, 5 knobs, 8 candidates (7 physical + placebo) at 2 strengths, 2 verification, 1 iteration
-    assert sim.n_runs - n0 == res["plan"]["runs"] == per * (3 + 5 + 8 * 2 + 2 * 1 + 1 * (1 + 5))
+    # 3 noise seeds, a hypercube of 4 x 5 knobs + 4 points, 8 candidates (7 physical + placebo) at 2 strengths
+    # on 3 seeds each, 2 verification sets, 1 iteration (a new hypercube)
+    assert res["plan"]["lhs_points"] == 24 and res["plan"]["effect_seeds"] == 3
+    assert sim.n_runs - n0 == res["plan"]["runs"] == per * (3 + 24 + 8 * 2 * 3 + 2 * 1 + 1 * 24)
     # the stand-in is linear in ln(knob factor): recentring changes nothing, so the emulator is exact there
     assert res["emulator_check"]["baseline_rms_ln_error"] < 0.1
 
@@ -187,3 +189,84 @@ def test_synthetic_rows_the_simulation_could_not_measure_are_left_out():
     assert len(holey) == len(full) - 4 and all(r["observable"] != "poisson_ratio" for r in holey)
     keep = {r["id"]: r["value"] for r in full}
     assert all(r["value"] == keep[r["id"]] for r in holey)  # same noise draws for the other rows
+
+
+def test_regression_emulator_recovers_knob_slopes_effect_changes_and_noise():
+    """``diagnose.regress``: exact on noise-free data; with noise of known sd the residual sd
+    comes out near it and the slopes within a few standard errors."""
+    rng = np.random.default_rng(0)
+    n_rows, k = 4, 3
+    J = rng.normal(size=(n_rows, k))
+    a = rng.normal(size=n_rows)
+    d = {"fx": rng.normal(size=n_rows)}
+    theta = np.vstack([np.zeros((3, k)), rng.uniform(-0.4, 0.4, size=(16, k)), np.zeros((3, k))])
+    groups = [-1] * 19 + [0] * 3
+    Y = a + theta @ J.T + np.outer(np.array(groups) == 0, d["fx"])
+    obs = ["p", "p", "e", "e"]
+    a_, J_, d_, sd, dof = diagnose.regress(Y, theta, groups, ["fx"], obs)
+    assert np.allclose(a_, a, atol=1e-12) and np.allclose(J_, J, atol=1e-12) and np.allclose(d_["fx"], d["fx"], atol=1e-12)
+    assert dof == 22 - (1 + k + 1) and np.all(sd == diagnose.SD_FLOOR)
+    big = np.vstack([theta] * 20)
+    gb = groups * 20
+    Yn = a + big @ J.T + np.outer(np.array(gb) == 0, d["fx"]) + rng.normal(scale=[0.2, 0.2, 0.05, 0.05],
+                                                                            size=(len(gb), n_rows))
+    a_, J_, d_, sd, dof = diagnose.regress(Yn, big, gb, ["fx"], obs)
+    assert sd[:2] == pytest.approx([0.2, 0.2], rel=0.1) and sd[2:] == pytest.approx([0.05, 0.05], rel=0.1)
+    assert np.abs(J_ - J).max() < 0.1 and np.abs(d_["fx"] - d["fx"]).max() < 0.1
+    # centred on another point: the same slopes, the intercept moves to the centre
+    c = np.array([0.1, -0.2, 0.3])
+    a_c, J_c, _, _, _ = diagnose.regress(Y, theta, groups, ["fx"], obs, centre=c)
+    assert np.allclose(J_c, J, atol=1e-12) and np.allclose(a_c, a + J @ c, atol=1e-12)
+
+
+def test_plan_hypercube_is_seeded_and_its_realisations_are_new():
+    p = diagnose.Plan(["stiffness", "tensile"], ["placebo"], n_conditions=1, budget=None)
+    cube = p.hypercube(0.4)
+    assert cube.shape == (12, 2) and np.abs(cube).max() <= 0.4
+    assert np.array_equal(cube, diagnose.Plan(["stiffness", "tensile"], ["placebo"], 1, None).hypercube(0.4))
+    # Latin hypercube: every one of the 12 strata of each knob holds one point
+    strata = np.floor((cube + 0.4) / 0.8 * 12).astype(int)
+    assert all(sorted(strata[:, j]) == list(range(12)) for j in range(2))
+    seeds = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind == "knob"]
+    others = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind != "knob"]
+    assert len(set(seeds)) == 12 and not set(seeds) & set(others)
+
+
+def test_a_failed_design_run_drops_out_of_the_regression_only_where_it_did_not_measure():
+    class OneLost(AnalyticSimulator):
+        def value(self, point, r):
+            if point["seed"] == Plan_seed and r["observable"] == "K_Ic":
+                return float("nan")
+            return super().value(point, r)
+    Plan_seed = diagnose.Plan.lhs_seed(0, 3)
+    sim, rows = _rows({"platen_friction": 1.0}, seed=3)
+    cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
+    full = diagnose.diagnose(sim, cal, held, verify_seeds=0, progress=lambda m: None)
+    cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
+    lost = diagnose.diagnose(OneLost(), cal, held, verify_seeds=0, progress=lambda m: None)
+    assert lost["regression_dof"] == full["regression_dof"] - 1
+    assert lost["verdict"] == full["verdict"] and lost["ranking"][0]["effect"] == full["ranking"][0]["effect"]
+
+
+def test_synthetic_specimens_are_merged_into_their_mean_and_weigh_in_by_their_number():
+    sim = AnalyticSimulator()
+    one = synth.synthesize(sim, "kirchberg", "standard", {}, 4)
+    three = synth.synthesize(sim, "kirchberg", "standard", {}, 4, specimens=3)
+    assert len(three) == 3 * len(one)  # specimen 0 does not depend on the count:
+    assert [(r["id"], r["value"]) for r in three[:len(one)]] == [(r["id"], r["value"]) for r in one]
+    merged = data.merge_repeats(three)
+    assert len(merged) == len(one) and all(r["n_specimens"] == 3 for r in merged)
+    peak = next(r for r in merged if r["id"] == one[0]["id"])
+    vals = [r["value"] for r in three if r["id"] == one[0]["id"]]
+    assert peak["value"] == pytest.approx(np.mean(vals), rel=1e-12)
+    assert peak["scatter"] / peak["value"] == pytest.approx(one[0]["scatter"] / one[0]["value"], rel=1e-12)
+    assert data.specimens(peak) == 3 and data.specimens(one[0]) == 1
+    # the z-scores of a mean of three are those of one specimen over sqrt(3)
+    cal, held = data.split(merged, "test=triaxial,s3>=20MPa")
+    fitter = diagnose.Fitter(
+        diagnose.Emulator([r["id"] for r in merged], np.zeros(len(merged)), np.full(len(merged), 0.2),
+                          np.zeros((len(merged), 0)), {}, ()), cal, np.full(len(cal), 0.05))
+    assert fitter.sd == pytest.approx(np.full(len(cal), np.sqrt((0.05 ** 2 + 0.2 ** 2) / 3)))
+    assert fitter.sd_run == pytest.approx(np.sqrt(fitter.sd ** 2 + 0.2 ** 2))
+    with pytest.raises(ParameterError, match="specimens"):
+        synth.synthesize(sim, "kirchberg", "standard", {}, 4, specimens=0)

@@ -1,6 +1,7 @@
 """``taichi-rock gap synth | diagnose | effects | signature | twins``."""
 from __future__ import annotations
 
+import argparse
 import json
 import pathlib
 import sys
@@ -17,6 +18,8 @@ def add_parser(sub):
     s.add_argument("--rock", default="kirchberg")
     s.add_argument("--tests", default="standard", help="e.g. ucs,brazilian,cstbd:theta=0,triaxial:s3=10/20/30MPa")
     s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--specimens", type=_positive_int("--specimens"), default=1,
+                   help="specimens (realisations) per condition, one row each (default 1)")
     s.add_argument("--out", required=True, help="CSV file to write")
     _sim_args(s)
     s.set_defaults(func=cmd_synth)
@@ -41,9 +44,11 @@ def add_parser(sub):
     d.add_argument("--noise-seeds", type=int, default=3)
     d.add_argument("--verify-seeds", type=int, default=2)
     d.add_argument("--iterations", type=int, default=0,
-                   help="Gauss-Newton steps: re-take the knob Jacobian at the fitted baseline (1 + knobs runs per "
-                        "condition each); use when the verification shows a large emulator error")
+                   help="Gauss-Newton steps: re-estimate the knob regression on a new hypercube around the fitted "
+                        "baseline (--lhs-points runs per condition each); use when the verification shows a large "
+                        "emulator error")
     d.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
+    _design_args(d)
     d.add_argument("--out", required=True)
     _sim_args(d)
     d.set_defaults(func=cmd_diagnose)
@@ -51,9 +56,36 @@ def add_parser(sub):
     t.add_argument("--out", default="docs/gap_twins.md")
     t.add_argument("--verify-seeds", type=int, default=0)
     t.add_argument("--trials", default=None, help="comma list of trial names (default: all)")
+    t.add_argument("--specimens", type=_positive_int("--specimens"), default=twins_specimens(),
+                   help="synthetic specimens per condition; the diagnosis sees their mean (default %(default)s)")
     t.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
+    _design_args(t)
     _sim_args(t)
     t.set_defaults(func=cmd_twins)
+
+
+def twins_specimens():
+    from .twins import SPECIMENS
+    return SPECIMENS
+
+
+def _design_args(p):
+    p.add_argument("--lhs-points", type=_positive_int("--lhs-points"), default=None,
+                   help="knob settings of the Latin hypercube (default 4 x knobs + 4)")
+    p.add_argument("--effect-seeds", type=_positive_int("--effect-seeds"), default=3,
+                   help="realisations per candidate and strength (default 3)")
+
+
+def _positive_int(flag):
+    def conv(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{flag} {text!r}: expected a whole number >= 1") from None
+        if v < 1:
+            raise argparse.ArgumentTypeError(f"{flag} {v}: must be >= 1")
+        return v
+    return conv
 
 
 def _sim_args(p):
@@ -118,7 +150,7 @@ def cmd_synth(args):
     synth.parse_tests(args.tests)  # validate before starting a cluster
     sim, close = make_simulator(args, args.rock)
     try:
-        rows = synth.synthesize(sim, args.rock, args.tests, eff, args.seed)
+        rows = synth.synthesize(sim, args.rock, args.tests, eff, args.seed, specimens=args.specimens)
     finally:
         if close:
             close()
@@ -208,7 +240,7 @@ def cmd_diagnose(args):
     try:
         res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
-                       iterations=args.iterations,
+                       iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
         if close:
@@ -230,6 +262,7 @@ def cmd_twins(args):
     sim, close = make_simulator(args, "kirchberg")
     try:
         twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
+                  lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

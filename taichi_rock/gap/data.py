@@ -86,9 +86,15 @@ def load_rows(path, rock: str | None = None) -> tuple[list, list]:
             skipped.append((r, "triaxial at s3 = 0 repeats the ucs row"))
         else:
             use.append(dict(r, id=row_id(r)))
-    # repeated measurements of one quantity: the mean, with their spread as scatter if none given
+    return merge_repeats(use), skipped
+
+
+def merge_repeats(rows) -> list:
+    """Repeated measurements of one quantity (several specimens): one row with their mean,
+    their stated scatter (or, where none is stated, their spread) and ``n_specimens``; the
+    diagnosis compares the simulated mean with that mean (``specimens``)."""
     merged = {}
-    for r in use:
+    for r in rows:
         merged.setdefault((r["id"], r["censored"]), []).append(r)
     out = []
     for (_, _), rs in merged.items():
@@ -98,10 +104,19 @@ def load_rows(path, rock: str | None = None) -> tuple[list, list]:
         vals = [x["value"] for x in rs]
         mean = sum(vals) / len(vals)
         sd = math.sqrt(sum((v - mean) ** 2 for v in vals) / (len(vals) - 1))
-        sc = rs[0]["scatter"] if rs[0]["scatter"] is not None else sd
+        if rs[0]["scatter"] is not None:
+            sc = rs[0]["scatter"] / rs[0]["value"] * mean  # the stated relative scatter of one specimen
+        else:
+            sc = sd
         out.append(dict(rs[0], value=mean, scatter=sc, source="; ".join(sorted({x["source"] for x in rs})),
-                        note=f"mean of {len(rs)} rows"))
-    return out, skipped
+                        note=f"mean of {len(rs)} rows", n_specimens=len(rs)))
+    return out
+
+
+def specimens(r: dict) -> int:
+    """How many specimens a row's value is the mean of (1 unless ``merge_repeats`` merged it;
+    a censored lifetime is always one run-out)."""
+    return 1 if r.get("censored") else int(r.get("n_specimens") or 1)
 
 
 def sigma_ln(r: dict) -> float:

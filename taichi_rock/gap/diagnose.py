@@ -1,17 +1,25 @@
 """The gap diagnosis: noise floor, baseline calibration, where the gap lies, which effect
 explains it, and how far it shrinks on the calibration and the withheld rows.
 
-Statistics (all on ln values; every row i has a lab sd s_lab,i of ln(value) and a simulated
-sd s_sim,i over seeds; z_i = (ln sim_i - ln lab_i) / sqrt(s_lab,i^2 + s_sim,i^2); for a
-censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
+Statistics (all on ln values; every row i has a lab sd s_lab,i of ln(value), a simulated
+realisation sd s_sim,i and a number n_i of specimens whose mean the lab value is;
+z_i = (ln sim_i - ln lab_i) / sqrt((s_lab,i^2 + s_sim,i^2) / n_i), ln sim_i the emulated
+mean over realisations; a single simulated run (verification) adds s_sim,i^2 under the root;
+for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
 
-* **Emulator** (separable, linear in the knobs): ln y(theta, e, s) = ybar + J theta +
-  D_e(s). ybar: mean over the noise-floor seeds of the baseline; J: forward differences
-  of ln y in the log knob factors theta (step ``h``), D_e(s): the change of ln y when effect
-  e is switched on at strength s, piecewise linear through the design strengths (D_e(0) =
-  0). J and D_e come from runs with seed 0 against the seed-0 baseline (common random
-  numbers: the realisation noise cancels in the differences). The emulator is checked
-  against real runs at the refitted points (``verify``).
+* **Emulator** (separable, linear in the knobs): ln y(theta, e, s) = a + J theta + D_e(s),
+  theta the log knob factors. One least-squares regression per row over every design run:
+  the noise seeds at the preset, a Latin-hypercube sample of knob settings (|theta_k| <=
+  ``half_width``, each run on its own realisation) and each candidate at its design
+  strengths on ``effect_seeds`` realisations (an indicator column per effect and strength).
+  So a (the seed-mean baseline at the preset), J and D_e(s) (piecewise linear through the
+  design strengths, D_e(0) = 0) are estimated with the realisation noise averaged over many
+  runs, and the residual sd of the same regression is the simulated noise (pooled over the
+  rows of one observable). Why not forward differences on common random numbers: at coarse
+  resolution a knob step of 15 % changes the failure path, so the seed-0 differences carried
+  that path noise into J (Kirchberg, coarse: a triaxial peak's sd over seeds is 25 %, and a
+  forward difference then has an error of about 2 in d ln y / d ln f). The emulator is
+  checked against real runs at the refitted points (``verify``).
 * **Fits** by ``scipy.optimize.least_squares`` (bounded: |theta| <= 2.5, s in [0, 1]),
   several starts in s. Gap = RMS of z. A perfect model with the stated noise has E[z^2] = 1:
   that is the **noise floor** (1.0 in these units; in relative units it is RMS of the
@@ -23,9 +31,11 @@ censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
   test against the baseline (chi^2_base - chi^2_effect ~ chi^2(1)) gives p < ``alpha``
   after a Bonferroni correction for the number of candidates. "explained": significant
   and better than the placebo by Delta AIC >= 2, with no other real effect within Delta
-  AIC < 2 ("ambiguous" if there is one). "unexplained": the baseline's chi^2 shows a gap
-  (p < ``alpha``, n - k_base dof) or the best effect is significant but no better than the
-  placebo. Otherwise "no significant gap".
+  AIC < 2 ("ambiguous" if there is one), and with it the calibration rows must be fitted
+  within their noise (chi^2 test, p >= ``alpha`` on n - k_base - 1 dof). "unexplained": the
+  baseline's chi^2 shows a gap (p < ``alpha``, n - k_base dof), or the best effect is
+  significant but no better than the placebo, or it narrows the gap without closing it.
+  Otherwise "no significant gap".
 """
 from __future__ import annotations
 
@@ -36,7 +46,7 @@ import numpy as np
 from scipy import optimize, stats
 
 from . import effects as fx
-from .data import sigma_ln
+from .data import sigma_ln, specimens
 from .simulators import point
 
 BOUND = 2.5  # |ln factor| of a knob: x/ 12 (the preset is a calibrated starting point)
@@ -66,47 +76,118 @@ def default_knobs(rows):
 
 
 class Plan:
-    """Which simulator points the diagnosis needs, trimmed to the run budget."""
+    """Which simulator points the diagnosis needs, trimmed to the run budget.
+
+    Per parameter set one run per condition: ``noise_seeds`` baseline realisations at the
+    preset, ``lhs_points`` knob settings of a Latin hypercube, every candidate at every design
+    strength on ``effect_seeds`` realisations, 2 x ``verify_seeds`` verification sets and, per
+    Gauss-Newton iteration, a new hypercube of ``lhs_points`` around the fitted baseline."""
 
     def __init__(self, knobs, candidates, n_conditions, budget, noise_seeds=3, strengths=(0.5, 1.0), verify_seeds=2,
-                 iterations=0):
+                 iterations=0, lhs_points=None, effect_seeds=3):
         self.knobs, self.candidates = list(knobs), list(candidates)
         self.iterations = int(iterations)
         self.noise_seeds, self.strengths, self.verify_seeds = int(noise_seeds), tuple(strengths), int(verify_seeds)
+        k = len(self.knobs)
+        self.lhs_points = int(lhs_points if lhs_points is not None else (4 * k + 4 if k else 0))
+        self.effect_seeds = int(effect_seeds)
+        if not 0 <= self.lhs_points <= 100 or not 1 <= self.effect_seeds <= 100:
+            raise ValueError(f"lhs_points = {self.lhs_points} must lie in [0, 100] and effect_seeds = "
+                             f"{self.effect_seeds} in [1, 100] (their realisations must not overlap)")
         per = max(n_conditions, 1)
 
         def runs():
-            n = self.noise_seeds + len(self.knobs) + len(self.candidates) * len(self.strengths)
-            return per * (n + 2 * self.verify_seeds + self.iterations * (1 + len(self.knobs)))
-        # trim in this order until it fits: verification seeds, noise seeds (>= 2), strengths (keep 1.0)
+            n = (self.noise_seeds + self.lhs_points + len(self.candidates) * len(self.strengths) * self.effect_seeds)
+            return per * (n + 2 * self.verify_seeds + self.iterations * self.lhs_points)
+        # trim in this order until it fits: verification seeds, effect seeds (>= 2), hypercube
+        # points (>= 2 k + 2), noise seeds (>= 2), strengths (keep 1.0), verification, effect seeds
         while budget is not None and runs() > budget:
             if self.verify_seeds > 1:
                 self.verify_seeds -= 1
+            elif self.effect_seeds > 2:
+                self.effect_seeds -= 1
+            elif self.lhs_points > 2 * k + 2:
+                self.lhs_points -= 1
             elif self.noise_seeds > 2:
                 self.noise_seeds -= 1
             elif len(self.strengths) > 1:
                 self.strengths = (self.strengths[-1],)
             elif self.verify_seeds > 0:
                 self.verify_seeds = 0
+            elif self.effect_seeds > 1:
+                self.effect_seeds -= 1
             else:
                 break
         self.runs = runs()
         self.fits = budget is None or self.runs <= budget
 
-    def design_points(self, h):
+    def hypercube(self, half_width, centre=None, batch=0):
+        """``lhs_points`` log knob settings, |theta - centre| <= half_width (scipy's Latin
+        hypercube, seeded by the batch: the same plan gives the same points)."""
+        k = len(self.knobs)
+        if not k or not self.lhs_points:
+            return np.zeros((0, k))
+        from scipy.stats import qmc
+        u = qmc.LatinHypercube(d=k, seed=1234 + batch).random(self.lhs_points)
+        c = np.zeros(k) if centre is None else np.asarray(centre, float)
+        return c + half_width * (2 * u - 1)
+
+    @staticmethod
+    def lhs_seed(batch, i):
+        """Realisation of hypercube point i of a batch: 100 + 100 batch + i, never a noise or
+        effect seed (those count from 0) while a batch has at most 100 points."""
+        return 100 + 100 * batch + i
+
+    def design_points(self, half_width):
         pts = [("noise", None, point(seed=s)) for s in range(self.noise_seeds)]
-        for i, k in enumerate(self.knobs):
-            pts.append(("knob", k, point(factors={k: math.exp(h)})))
+        for i, th in enumerate(self.hypercube(half_width)):
+            pts.append(("knob", tuple(th), point(factors=_factors(self.knobs, th), seed=self.lhs_seed(0, i))))
         for e in self.candidates:
             for s in self.strengths:
-                pts.append(("effect", (e, s), point(effects={e: s})))
+                for r in range(self.effect_seeds):
+                    pts.append(("effect", (e, s), point(effects={e: s}, seed=r)))
         return pts
 
     def as_dict(self):
         return {"knobs": self.knobs, "candidates": self.candidates, "noise_seeds": self.noise_seeds,
+                "lhs_points": self.lhs_points, "effect_seeds": self.effect_seeds,
                 "strengths": list(self.strengths), "verify_seeds": self.verify_seeds, "iterations": self.iterations,
                 "runs": self.runs,
                 "fits_budget": self.fits}
+
+
+def regress(Y, theta, groups, group_names, observables, centre=None):
+    """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
+
+    ``Y`` (runs x rows) ln values, ``theta`` (runs x knobs), ``groups`` the group index of
+    each run (-1: baseline). Returns a, J (rows x knobs), {name: d (rows)} and the residual sd
+    of ln y per row, pooled over the rows of one observable (``SD_FLOOR`` at least)."""
+    Y, theta = np.asarray(Y, float), np.asarray(theta, float)
+    n, k = theta.shape
+    c = np.zeros(k) if centre is None else np.asarray(centre, float)
+    G = np.zeros((n, len(group_names)))
+    for i, g in enumerate(groups):
+        if g >= 0:
+            G[i, g] = 1.0
+    X = np.column_stack([np.ones(n), theta - c, G])
+    ok = np.isfinite(Y)  # a failed design run (NaN) drops out of the rows it did not measure
+    coef = np.zeros((X.shape[1], Y.shape[1]))
+    var = np.zeros(Y.shape[1])
+    dofs = []
+    for j in range(Y.shape[1]):
+        Xj, yj = X[ok[:, j]], Y[ok[:, j], j]
+        coef[:, j] = np.linalg.lstsq(Xj, yj, rcond=None)[0]
+        dof_j = max(len(yj) - np.linalg.matrix_rank(Xj), 1)
+        var[j] = float(np.sum((yj - Xj @ coef[:, j]) ** 2)) / dof_j
+        dofs.append(dof_j)
+    dof = min(dofs) if dofs else 1
+    obs = np.array(observables)
+    sd = np.empty(len(obs))
+    for o in set(observables):
+        sel = obs == o
+        sd[sel] = math.sqrt(float(np.mean(var[sel])))
+    d = {name: coef[1 + k + j] for j, name in enumerate(group_names)}
+    return coef[0], coef[1:1 + k].T, d, np.maximum(sd, SD_FLOOR), dof
 
 
 class Emulator:
@@ -115,11 +196,11 @@ class Emulator:
         self.deltas, self.strengths = deltas, (0.0, *strengths)
         self.centre = np.zeros(J.shape[1])  # log knob factors where J was taken (moved by recentre)
 
-    def recentre(self, centre, y_centre, J, seed_offset):
-        """Gauss-Newton step of the emulator: J re-taken at ``centre`` (seed 0), the seed-mean
-        offset of the noise floor kept; the effect changes D_e stay those measured at the preset."""
+    def recentre(self, centre, y_centre, J):
+        """Gauss-Newton step of the emulator: a and J re-estimated around ``centre``; the
+        effect changes D_e stay those measured at the preset."""
         self.centre, self.J = np.asarray(centre, float), J
-        self.ybar = y_centre + seed_offset
+        self.ybar = y_centre
 
     def delta(self, effect, s):
         if effect is None or s <= 0:
@@ -136,18 +217,6 @@ class Emulator:
 
 
 SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
-
-
-def pooled_sd(noise, observables):
-    """Simulated sd of ln y over seeds, pooled over the rows of one observable (e.g. the
-    triaxial peaks at every s3 share one relative spread): n_seeds - 1 dof per row."""
-    var = noise.var(axis=0, ddof=1)
-    obs = np.array(observables)
-    out = np.empty(len(obs))
-    for o in set(observables):
-        sel = obs == o
-        out[sel] = math.sqrt(float(np.mean(var[sel])))
-    return np.maximum(out, SD_FLOOR)
 
 
 def z_scores(ln_sim, ln_lab, sd, censored):
@@ -170,7 +239,12 @@ class Fitter:
         self.sel = np.array([idx[r["id"]] for r in rows], int)
         self.lab = np.log([r["value"] for r in rows])
         self.cens = np.array([bool(r["censored"]) for r in rows])
-        self.sd = np.sqrt(np.square(sd_lab) + np.square(em.sd_sim[self.sel]))
+        n = np.array([specimens(r) for r in rows], float)
+        # a lab value that is the mean of n specimens against the simulated mean: the lab sd
+        # and the realisation sd of one specimen, both over n; a single simulated run
+        # (verification) adds its own realisation sd
+        self.sd = np.sqrt((np.square(sd_lab) + np.square(em.sd_sim[self.sel])) / n)
+        self.sd_run = np.sqrt(np.square(self.sd) + np.square(em.sd_sim[self.sel]))
 
     def z(self, theta, effect=None, s=0.0, keep=None):
         z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd, self.cens)
@@ -206,8 +280,12 @@ class Fitter:
         return float(np.mean(errs))
 
 
-def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, h=0.15, noise_seeds=3,
-             strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, progress=print):
+HALF_WIDTH = 0.4  # of the knob hypercube in ln factor: x/ 1.5 around the preset
+
+
+def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
+             strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
+             progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``)."""
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
@@ -219,42 +297,39 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     ids = [r["id"] for r in all_rows]
     n_cond = len({(r["test"], r.get("s3_pa"), r.get("load_ratio"), r.get("theta_deg"), r["observable"] == "K_IIc")
                   for r in all_rows})
-    plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations)
-    pts = plan.design_points(h)
+    plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations, lhs_points,
+                effect_seeds)
+    pts = plan.design_points(half_width)
     predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows,
-                                   extra_points=2 * plan.verify_seeds + plan.iterations * (1 + len(knobs)))
+                                   extra_points=2 * plan.verify_seeds + plan.iterations * plan.lhs_points)
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
              f"are reused); predicted wall time {predicted:.0f} s")
     if not plan.fits:
         raise ValueError(f"budget {budget} runs is too small: the smallest plan needs {plan.runs} "
                          f"({n_cond} runs per parameter set)")
-    vals = sim.observe([p for _, _, p in pts], all_rows)
-    Y, noise = {}, []
-    for (kind, what, _), v in zip(pts, vals):
-        y = np.log([v[i] for i in ids])
-        if kind == "noise":
-            noise.append(y)
-        else:
-            Y[(kind, what)] = y
-    noise = np.array(noise)
-    ybar, sd_sim = noise.mean(axis=0), pooled_sd(noise, [r["observable"] for r in all_rows])
-    y0 = noise[0]
-    J = np.column_stack([(Y[("knob", k)] - y0) / h for k in knobs]) if knobs else np.zeros((len(ids), 0))
-    deltas = {e: [Y[("effect", (e, s))] - y0 for s in plan.strengths] for e in candidates}
+    vals = sim.observe([p for _, _, p in pts], all_rows, allow_failed=True)
+    obs_names = [r["observable"] for r in all_rows]
+    groups = [(e, s) for e in candidates for s in plan.strengths]
+    Y = np.array([np.log([v[i] for i in ids]) for v in vals])
+    theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
+    gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
+    ybar, J, d, sd_sim, reg_dof = regress(Y, theta, gidx, groups, obs_names)
+    deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths)
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
     fit = Fitter(em, cal_rows, sd_lab_cal, knobs)
     n, kb = len(cal_rows), len(knobs)
     # where the gap lies: at the preset and after calibrating the baseline
-    z_preset = fit.z(np.zeros(kb))  # (before any recentring: J at the preset)
+    z_preset = fit.z(np.zeros(kb))  # (before any recentring: the regression centred at the preset)
     th_b, _, chi2_b = fit.fit()
-    for it in range(plan.iterations):  # Gauss-Newton: re-take the knob Jacobian at the fitted baseline
+    for it in range(plan.iterations):  # Gauss-Newton: a new hypercube around the fitted baseline
         c = np.array(th_b, float)
-        pts_c = [point(factors=_factors(knobs, c))] + [point(factors=_factors(knobs, c + h * np.eye(kb)[i]))
-                                                       for i in range(kb)]
-        vc = [np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows)]
-        em.recentre(c, vc[0], np.column_stack([(vc[i + 1] - vc[0]) / h for i in range(kb)]), ybar - y0)
+        cube = plan.hypercube(half_width, c, batch=it + 1)
+        pts_c = [point(factors=_factors(knobs, t), seed=plan.lhs_seed(it + 1, i)) for i, t in enumerate(cube)]
+        yc = np.array([np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows, allow_failed=True)])
+        a_c, J_c, _, _, _ = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c)
+        em.recentre(c, a_c, J_c)
         th_b, _, chi2_b = fit.fit()
         progress(f"  iteration {it + 1}: baseline chi2 {chi2_b:.2f} at factors "
                  f"{ {k: round(v, 3) for k, v in _factors(knobs, th_b).items()} }")
@@ -280,7 +355,10 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     r1 = real[0] if real else None
     p_effect = float(stats.chi2.sf(max(chi2_b - r1["chi2"], 0.0), 1)) * len(candidates) if r1 else 1.0
     beats_placebo = r1 is not None and (placebo is None or r1["aic"] <= placebo["aic"] - 2)
-    if r1 is not None and p_effect < alpha and beats_placebo:
+    # goodness of fit with the best real effect: an explanation must leave the calibration rows
+    # within their noise (chi^2 on n - knobs - 1 dof); one that only narrows a gap is not one
+    p_fit = float(stats.chi2.sf(r1["chi2"], max(n - kb - 1, 1))) if r1 else 0.0
+    if r1 is not None and p_effect < alpha and beats_placebo and p_fit >= alpha:
         verdict = "ambiguous" if len(real) > 1 and real[1]["aic"] - r1["aic"] < 2 else "explained"
     elif p_base < alpha or (r1 is not None and p_effect < alpha):
         verdict = "unexplained"
@@ -308,15 +386,18 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     def scorer(wrows):
         lab = np.log([r["value"] for r in wrows])
         cens = np.array([bool(r["censored"]) for r in wrows])
-        sd = np.sqrt(np.square([sigma_ln(r) for r in wrows]) + np.square(sd_sim[widx]))
+        n = np.array([specimens(r) for r in wrows], float)
+        sd = np.sqrt((np.square([sigma_ln(r) for r in wrows]) + np.square(sd_sim[widx])) / n)
+        sd_run = np.sqrt(np.square(sd) + np.square(sd_sim[widx]))
         out = {"baseline": z_scores(em.ln(th_b)[widx], lab, sd, cens)}
         for c in cand:
             out[c["effect"]] = z_scores(em.ln(c["theta"], c["effect"], c["strength"])[widx], lab, sd, cens)
-        ver = {lab_: [z_scores(y[widx], lab, sd, cens) for y in ys] for lab_, ys in verified.items()}
+        ver = {lab_: [z_scores(y[widx], lab, sd_run, cens) for y in ys] for lab_, ys in verified.items()}
         return out, ver, [r["value"] for r in wrows], [sigma_ln(r) for r in wrows]
 
     wz, wver, wvals, wsd_lab = withheld.score(scorer, who="gap.diagnose")
-    ver_cal = {lab_: [rms(z_scores(y[fit.sel], fit.lab, fit.sd, fit.cens)) for y in ys] for lab_, ys in verified.items()}
+    ver_cal = {lab_: [rms(z_scores(y[fit.sel], fit.lab, fit.sd_run, fit.cens)) for y in ys]
+               for lab_, ys in verified.items()}
     ver_w = {lab_: [rms(z) for z in zs] for lab_, zs in wver.items()}
 
     def mean_sd(xs):
@@ -341,7 +422,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "ranking": [{"effect": c["effect"], "score": c["aic"], "delta_aic_vs_baseline": c["aic"] - base_aic,
                      "chi2": c["chi2"], "cv_mean_z2": c["cv"], "strength": c["strength"],
                      "factors": _factors(knobs, c["theta"]), "withheld_gap": rms(wz[c["effect"]])} for c in cand],
-        "best_effect_p_value": min(p_effect, 1.0),
+        "best_effect_p_value": min(p_effect, 1.0), "best_effect_fit_p_value": p_fit,
         "baseline": {"aic": base_aic, "chi2": chi2_b, "dof": dof, "p_value": p_base, "cv_mean_z2": base_cv,
                      "factors": _factors(knobs, th_b), "preset_p_value": preset_p},
         "gap_before": gap_before, "gap_after": gap_after, "withheld_shrinkage": shrink,
@@ -359,6 +440,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                       "withheld_by_candidate": {e: {i: float(x) for i, x in zip(wid, z)} for e, z in wz.items()}},
         "signatures": {e: {i: float(d) for i, d in zip(ids, em.signature(e))} for e in candidates},
         "knob_jacobian": {k: {i: float(d) for i, d in zip(ids, J[:, j])} for j, k in enumerate(knobs)},
+        "regression_dof": reg_dof, "failed_design_runs": list(getattr(sim, "failed_runs", [])),
         "emulator_check": _emulator_check(em, verified, th_b, chosen, ids),
         "plan": plan.as_dict(), "predicted_wall_s": predicted,
         "withheld_selector": withheld.selector, "withheld_log": withheld.log,

@@ -40,7 +40,8 @@ VERDICT_TEXT = {
     "no significant gap": "the calibrated baseline model fits the calibration rows within their noise: there is no "
                           "gap to explain on these rows",
     "unexplained": "there is a gap, but no candidate effect explains the calibration rows better than the baseline "
-                   "and the placebo control do: its cause is not in the candidate list (or the data cannot tell)",
+                   "and the placebo control do, or the best one narrows the gap without fitting the calibration "
+                   "rows within their noise: its cause is not in the candidate list (or the data cannot tell)",
     "ambiguous": "there is a gap, and more than one candidate explains it about equally well (Delta AIC < 2): the "
                  "data cannot tell them apart",
     "explained": "there is a gap, and one candidate effect explains it clearly better than the others and the placebo",
@@ -60,6 +61,10 @@ def markdown(r: dict, figs=()) -> str:
               f"{r['baseline']['preset_p_value']:.3g}; after calibrating the knobs: chi^2 = {r['baseline']['chi2']:.2f} "
               f"on {r['baseline']['dof']} dof, p = {r['baseline']['p_value']:.3g}; 'structural' = no knob setting fits "
               "within the noise, 'parametric' = calibration removes it).", ""]
+    if r.get("best_effect_fit_p_value") is not None and ga.get("effect"):
+        L += [f"Best real effect **{ga['effect']}**: likelihood-ratio p = {r['best_effect_p_value']:.3g} against the "
+              f"baseline (Bonferroni-corrected); goodness of fit on the calibration rows with it: chi^2 p = "
+              f"{r['best_effect_fit_p_value']:.3g} (an explanation needs p >= 0.05 here).", ""]
     L += ["## How far it shrinks", "",
           "Gap = RMS of the standardised residuals z (1.0 = the noise floor: a correct model with the stated noise).",
           "", "| | calibration rows | withheld rows |", "|---|---|---|",
@@ -95,7 +100,7 @@ def markdown(r: dict, figs=()) -> str:
         L.append(f"| {i} (withheld) | {lab[i]:.4g} | - | {_f(z['baseline'])} | {_f(z['after'])} |")
     L += ["", "## Signatures", "",
           "Change of each simulated value (%) when the effect is switched on at strength 1 at the preset knobs "
-          "(seed-0 runs against the seed-0 baseline):", ""]
+          "(the emulator's regression: the effect's realisations against the baseline's mean):", ""]
     sig = r["signatures"]
     names = list(sig)
     L += ["| row | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
@@ -108,13 +113,21 @@ def markdown(r: dict, figs=()) -> str:
                  ", ".join(f"{p.name} {p.at(0)} (off) .. {p.at(1):g} {p.unit}" for p in e.parameters) + ".")
     nf = r["noise_floor"]
     L += ["", "## Noise floor", "",
-          f"Simulated spread over {r['plan']['noise_seeds']} seeds at fixed parameters and lab scatter (sd of ln "
-          f"value); combined RMS over the calibration rows {100 * nf['relative_rms']:.1f} %. Rows without a stated "
+          "Simulated spread: the residual sd of ln value of the emulator's regression over every design run "
+          f"({r.get('regression_dof', '?')} residual degrees of freedom; each run is its own realisation: "
+          f"{r['plan']['noise_seeds']} at the preset, {r['plan'].get('lhs_points', 0)} knob settings, "
+          f"{r['plan'].get('effect_seeds', 1)} per candidate and strength), pooled over the rows of one observable; "
+          "and the lab scatter (sd of ln value). Combined RMS over the calibration rows {100 * nf['relative_rms']:.1f} %. Rows without a stated "
           f"scatter use the assumed relative sd {DEFAULT_COV} (lifetimes: in ln units).", "",
           "| row | simulated sd (ln) | lab sd (ln) |", "|---|---|---|"]
     for i, s in nf["sim_sd_ln"].items():
         L.append(f"| {i} | {s:.3f} | {nf['lab_sd_ln'].get(i, float('nan')):.3f} |")
-    L += ["", "## Plan and run log", "", f"Plan: `{json.dumps(r['plan'])}`.", "",
+    failed = r.get("failed_design_runs") or []
+    L += ["", "## Plan and run log", "", f"Plan: `{json.dumps(r['plan'])}`.", ""]
+    if failed:
+        L += [f"Design runs that failed ({len(failed)}; left out of the regression for the rows they did not "
+              "measure):", ""] + [f"- `{f['run']}`: {f['error']}" for f in failed] + [""]
+    L += [
           f"Runs: {json.dumps(r['run_log'])}", ""]
     for f in figs:
         L += [f"![{f}]({f})", ""]

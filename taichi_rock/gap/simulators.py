@@ -61,6 +61,7 @@ class DEMSimulator:
         self.progress = progress
         self.n_runs = 0
         self.run_log = []
+        self.failed_runs = []
 
     # -------------------------------------------------------- specs
     def _preset(self, factors):
@@ -182,7 +183,10 @@ class DEMSimulator:
                 raise RuntimeError(f"gap short-term run {name} failed: {row.get('error')}")
         return {key: float(by[name]["peak_load_n_per_m"]) for key, name in where.items()}
 
-    def observe(self, points, rows):
+    def observe(self, points, rows, allow_failed=False):
+        """Values per point (see the module docstring). A run that fails (e.g. a numerical
+        instability) raises, or with ``allow_failed`` gives NaN for its rows and is listed in
+        ``self.failed_runs`` (the diagnosis's design runs: one lost run must not void the rest)."""
         from ..sweep import run_sweep
         st = self.short_term_loads(points, rows)
         points = [dict(p, short_term={kind: v for (k, kind), v in st.items() if k == i}) for i, p in enumerate(points)]
@@ -207,7 +211,12 @@ class DEMSimulator:
                 name = next(n for n, s in specs.items() if s.scenario == scen and s.options == opts)
                 row = by[name]
                 if row.get("status") == "failed":
-                    raise RuntimeError(f"gap run {name} failed: {row.get('error')}")
+                    if not allow_failed:
+                        raise RuntimeError(f"gap run {name} failed: {row.get('error')}")
+                    if name not in {f["run"] for f in self.failed_runs}:
+                        self.failed_runs.append({"run": name, "error": str(row.get("error"))[:300]})
+                    vals[r["id"]] = float("nan")
+                    continue
                 key = OBSERVABLES[(r["test"], r["observable"])]
                 v = row.get(key)
                 if v is None or not (float(v) > 0):
@@ -272,6 +281,7 @@ class AnalyticSimulator:
         self.seed_noise = seed_noise
         self.n_runs = 0
         self.run_log = []
+        self.failed_runs = []
 
     @staticmethod
     def _normal(*key):
@@ -301,7 +311,7 @@ class AnalyticSimulator:
             ln += self.SEED_COV[obs] * self._normal("seed", int(point["seed"]), r["id"])
         return math.exp(ln)
 
-    def observe(self, points, rows):
+    def observe(self, points, rows, allow_failed=False):
         self.n_runs += len(points) * len({condition_key(r) for r in rows})
         return [{r["id"]: self.value(p, r) for r in rows} for p in points]
 

@@ -66,25 +66,39 @@ def parse_tests(spec: str) -> list:
     return rows
 
 
-def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=None) -> list:
-    """Rows with values: the simulator at ``effects`` on realisation 1000 + seed, times lab noise.
-    A row the simulation could not measure (no positive finite value, e.g. a Poisson's ratio that
-    came out <= 0) is left out, as a lab would not report it; the noise draws of the other rows
-    are the same either way."""
+def specimen_seed(seed: int, j: int) -> int:
+    """Realisation of synthetic specimen j (0, 1, ...) of lab seed ``seed``: 1000 + seed, then
+    2000 + seed, ... (never a seed the diagnosis runs)."""
+    return 1000 * (1 + int(j)) + int(seed)
+
+
+def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=None, specimens=1) -> list:
+    """Rows with values: the simulator at ``effects`` on ``specimens`` realisations
+    (``specimen_seed``) per condition, each times lab noise, one row per specimen (a lab
+    table lists each specimen; the loader and ``gap.twins`` merge them into their mean,
+    ``data.merge_repeats``). A row the simulation could not measure (no positive finite
+    value, e.g. a Poisson's ratio that came out <= 0, or a run that failed) is left out, as a
+    lab would not report it; the noise draws of the other rows are the same either way, and
+    specimen 0 draws first, so its rows do not depend on ``specimens``."""
+    if int(specimens) < 1:
+        raise ParameterError(f"specimens = {specimens}: must be >= 1")
     rows = parse_tests(tests)
-    vals = sim.observe([point(factors=factors, effects=effects, seed=1000 + int(seed))], rows)[0]
+    pts = [point(factors=factors, effects=effects, seed=specimen_seed(seed, j)) for j in range(int(specimens))]
+    vals_all = sim.observe(pts, rows, allow_failed=True)
     rng = np.random.default_rng([int(seed), 7])
     tag = ",".join(f"{k}={v:g}" for k, v in sorted(effects.items())) or "none"
     out = []
-    for r in rows:
-        cov = DEFAULT_COV.get(r["observable"], 0.1)
-        noise = float(np.exp(cov * rng.standard_normal()))
-        if not (np.isfinite(vals[r["id"]]) and vals[r["id"]] > 0):
-            continue
-        v = vals[r["id"]] * noise
-        out.append(dict(r, rock=rock, value=v, unit=UNITS.get(r["observable"], "Pa"),
-                        scatter=None if r["observable"] == "lifetime" else cov * v,
-                        source=f"synthetic: gap synth seed {seed}", note=f"hidden effect {tag} (not read by gap diagnose)"))
+    for j, vals in enumerate(vals_all):
+        for r in rows:
+            cov = DEFAULT_COV.get(r["observable"], 0.1)
+            noise = float(np.exp(cov * rng.standard_normal()))
+            if not (np.isfinite(vals[r["id"]]) and vals[r["id"]] > 0):
+                continue
+            v = vals[r["id"]] * noise
+            out.append(dict(r, rock=rock, value=v, unit=UNITS.get(r["observable"], "Pa"),
+                            scatter=None if r["observable"] == "lifetime" else cov * v,
+                            source=f"synthetic: gap synth seed {seed}" + (f" specimen {j + 1}" if specimens > 1 else ""),
+                            note=f"hidden effect {tag} (not read by gap diagnose)"))
     return out
 
 
