@@ -110,7 +110,7 @@ def test_budget_trims_the_plan_and_refuses_an_impossible_one():
     assert not tiny.fits
     sim, rows = _rows({})
     cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
-    with pytest.raises(ValueError, match="budget 5 runs is too small"):
+    with pytest.raises(ParameterError, match="budget 5 runs is too small"):
         diagnose.diagnose(sim, cal, held, budget=5, progress=lambda m: None)
 
 
@@ -227,6 +227,10 @@ def test_plan_hypercube_is_seeded_and_its_realisations_are_new():
     # Latin hypercube: every one of the 12 strata of each knob holds one point
     strata = np.floor((cube + 0.4) / 0.8 * 12).astype(int)
     assert all(sorted(strata[:, j]) == list(range(12)) for j in range(2))
+    with pytest.raises(ParameterError, match="--lhs-points 101: valid range 0-100"):
+        diagnose.Plan(["stiffness"], ["placebo"], 1, None, lhs_points=101)
+    with pytest.raises(ParameterError, match="--effect-seeds 0: valid range 1-100"):
+        diagnose.Plan(["stiffness"], ["placebo"], 1, None, effect_seeds=0)
     seeds = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind == "knob"]
     others = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind != "knob"]
     assert len(set(seeds)) == 12 and not set(seeds) & set(others)

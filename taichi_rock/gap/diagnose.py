@@ -45,6 +45,7 @@ import time
 import numpy as np
 from scipy import optimize, stats
 
+from ..params import ParameterError
 from . import effects as fx
 from .data import sigma_ln, specimens
 from .simulators import point
@@ -91,9 +92,12 @@ class Plan:
         k = len(self.knobs)
         self.lhs_points = int(lhs_points if lhs_points is not None else (4 * k + 4 if k else 0))
         self.effect_seeds = int(effect_seeds)
-        if not 0 <= self.lhs_points <= 100 or not 1 <= self.effect_seeds <= 100:
-            raise ValueError(f"lhs_points = {self.lhs_points} must lie in [0, 100] and effect_seeds = "
-                             f"{self.effect_seeds} in [1, 100] (their realisations must not overlap)")
+        if not 0 <= self.lhs_points <= 100:
+            raise ParameterError(f"--lhs-points {self.lhs_points}: valid range 0-100 (the realisations of one "
+                                 "hypercube must not reach the next one's)")
+        if not 1 <= self.effect_seeds <= 100:
+            raise ParameterError(f"--effect-seeds {self.effect_seeds}: valid range 1-100 (the effect realisations "
+                                 "must not reach the hypercube's)")
         per = max(n_conditions, 1)
 
         def runs():
@@ -306,7 +310,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
              f"are reused); predicted wall time {predicted:.0f} s")
     if not plan.fits:
-        raise ValueError(f"budget {budget} runs is too small: the smallest plan needs {plan.runs} "
+        raise ParameterError(f"--budget {budget} runs is too small: the smallest plan needs {plan.runs} "
                          f"({n_cond} runs per parameter set)")
     vals = sim.observe([p for _, _, p in pts], all_rows, allow_failed=True)
     obs_names = [r["observable"] for r in all_rows]
