@@ -533,22 +533,26 @@ class Solver:
         return done
 
     def check_health(self, folder=None, max_overlap_ratio: float = 0.5):
-        """Raise :class:`NumericalError` on NaN/inf positions or velocities, or on a contact
-        squeezed beyond ``max_overlap_ratio`` of its tributary length, or of a tenth of the
-        median tributary length where it is shorter (far outside its elastic range: an unstable
-        step or a loading far too fast). With ``folder``, the state is saved
-        to ``folder/failed_state.npz`` first."""
+        """Raise :class:`NumericalError` on NaN/inf positions or velocities, on a node moving more
+        than a quarter of the shortest contact per step, or on a contact squeezed beyond
+        ``max_overlap_ratio`` of its tributary length (far outside its elastic range: an
+        unstable step or a loading far too fast). Contact lengths are taken as at least a tenth
+        of the median: a sliver contact (an edge the tessellation could not collapse, e.g. 1e-8 m
+        at a boundary corner) would otherwise raise false alarms. With ``folder``, the state is
+        saved to ``folder/failed_state.npz`` first."""
         import numpy as np
         m = self.m
         x = m.x.to_numpy()[: m.N]
         v = m.v.to_numpy()[: m.N]
         bad = ~(np.isfinite(x).all(1) & np.isfinite(v).all(1))
+        sc_length = m.assembly.sc_length
+        length = np.maximum(sc_length, 0.1 * np.median(sc_length)) if len(sc_length) else sc_length
         problem = None
         if bad.any():
             i = int(np.argmax(bad))
             problem = (f"non-finite position or velocity at node {i} (grain {int(m.assembly.node_grain[i])}) "
                        f"after step {self.steps}")
-        elif np.abs(v).max() * float(m.dt[None]) > 0.25 * m.assembly.sc_length.min(initial=np.inf):
+        elif np.abs(v).max() * float(m.dt[None]) > 0.25 * length.min(initial=np.inf):
             i = int(np.argmax(np.abs(v).max(axis=1)))
             problem = (f"node {i} (grain {int(m.assembly.node_grain[i])}) moves {np.abs(v[i]).max() * m.dt[None]:.3g} m "
                        f"per step, more than a quarter of the shortest contact, after step {self.steps}: the run is "
@@ -556,10 +560,6 @@ class Solver:
         else:
             un = m.un.to_numpy()[: m.C]
             active = (m.contact_states() == 0) | (m.sn.to_numpy()[: m.C] < 0)  # carrying a normal force
-            # a sliver contact (an edge the tessellation could not collapse, e.g. 1e-8 m at a
-            # boundary corner) is measured against a tenth of the median contact length: an
-            # overlap of half of that is still far outside the elastic range of any contact
-            length = np.maximum(m.assembly.sc_length, 0.1 * np.median(m.assembly.sc_length))
             ratio = np.where(active, -un / length, 0.0)
             if ratio.max(initial=0.0) > max_overlap_ratio:
                 c = int(np.argmax(ratio))
