@@ -153,4 +153,29 @@ def test_platen_friction_sets_the_platen_option_of_compression_tests_only():
     b = scenarios.get("brazilian")(rock="kirchberg", resolution="coarse", effects={"platen_friction": 1.0})
     assert b.opts["platen_friction_deg"] == 0.0
     p = scenarios.get("ucs")(rock="kirchberg", resolution="coarse", seed=3, effects={"placebo": 0.5})
-    assert p.seed == 3 + 500
+    assert p.seed == 3 + 500_000
+
+
+def test_placebo_realisations_never_redraw_a_synthetic_specimen():
+    """The placebo fits only noise if its realisations are new: none of them may be a specimen
+    of the synthetic lab data (``synth.specimen_seed``) or a design realisation."""
+    from taichi_rock.gap import diagnose, synth
+    specimens = {synth.specimen_seed(s, j) for s in range(100) for j in range(10)}
+    design = {diagnose.Plan.lhs_seed(b, i) for b in range(10) for i in range(100)} | set(range(100))
+    for strength in (0.25, 0.5, 1.0):
+        placebo = {s + fx.seed_offset({"placebo": strength}) for s in range(100)}
+        assert not placebo & specimens and not placebo & design
+
+
+def test_placebo_runs_are_cached_under_their_realised_seed(tmp_path, monkeypatch):
+    """A placebo run's cache name holds the seed it realises, so a new offset never reuses a run
+    made with another (its strength alone does not say which realisation it drew)."""
+    from taichi_rock.gap import simulators
+    sim = simulators.DEMSimulator("kirchberg", cache_dir=tmp_path)
+    row = [{"test": "ucs", "observable": "peak_axial_stress", "s3_pa": 0.0, "load_ratio": None, "theta_deg": 0.0}]
+    p = simulators.point(effects={"placebo": 1.0}, seed=1)
+    before = set(sim._specs(p, row))
+    monkeypatch.setattr(simulators.fx, "seed_offset", lambda e: 1000 if e.get("placebo") else 0)
+    assert set(sim._specs(p, row)) != before
+    assert set(sim._specs(simulators.point(seed=1), row)) == set(
+        simulators.DEMSimulator("kirchberg", cache_dir=tmp_path)._specs(simulators.point(seed=1), row))

@@ -222,7 +222,8 @@ EFFECTS = {e.name: e for e in (
     Effect("placebo",
            "Control with no physical link to the observables: its parameter re-draws the grain realisation "
            "(a seed offset), so it can only fit noise. An effect that does not beat it explains nothing.",
-           (Parameter("realisation", 0.0, 1000.0, "-", "seed offset (rounded)"),),
+           (Parameter("realisation", 0.0, 1e6, "-", "seed offset (rounded; far above the synthetic specimens' "
+                      "1000 (1 + j) + seed, so the placebo never re-draws a specimen of the lab data)"),),
            options=_placebo),
     Effect("loading_rate",
            "Loading faster than quasi-static (not rate-converged): platen speed multiplied and no equilibrium "

@@ -119,7 +119,10 @@ class DEMSimulator:
             if scen in point.get("short_term", {}):
                 opts["short_term_load_n_per_m"] = point["short_term"][scen]
             eff = fx.acting_on(scen, point["effects"])
-            name = f"{scen}_{_digest([preset.name, scen, opts, eff, point['seed'], str(self.resolution)])}"
+            key = [preset.name, scen, opts, eff, point['seed'], str(self.resolution)]
+            if fx.seed_offset(eff):  # the realised seed too (the placebo's offset is not in its strength)
+                key.append({"realised_seed": int(point["seed"]) + fx.seed_offset(eff)})
+            name = f"{scen}_{_digest(key)}"
             runs.setdefault(name, RunSpec(scen, rock=str(preset), seed=int(point["seed"]), resolution=self.resolution,
                                           options=opts, name=name, effects=eff))
         return runs
@@ -170,7 +173,10 @@ class DEMSimulator:
                     (name, spec), = sp.items()
                     spec.options.update(diameter_m=CreepCSTBD.options["diameter_m"].default,
                                         alpha=CreepCSTBD.options["alpha"].default)
-                    spec.name = f"cstbd_{_digest([spec.rock, spec.options, spec.effects, spec.seed, str(self.resolution)])}"
+                    key = [spec.rock, spec.options, spec.effects, spec.seed, str(self.resolution)]
+                    if fx.seed_offset(spec.effects):
+                        key.append({"realised_seed": spec.seed + fx.seed_offset(spec.effects)})
+                    spec.name = f"cstbd_{_digest(key)}"
                     sp = {spec.name: spec}
                 (name, spec), = sp.items()
                 specs[name] = spec
