@@ -274,3 +274,17 @@ def test_synthetic_specimens_are_merged_into_their_mean_and_weigh_in_by_their_nu
     assert fitter.sd_run == pytest.approx(np.sqrt(fitter.sd ** 2 + 0.2 ** 2))
     with pytest.raises(ParameterError, match="specimens"):
         synth.synthesize(sim, "kirchberg", "standard", {}, 4, specimens=0)
+
+
+def test_creep_sensitivity_spans_a_narrow_hypercube_and_lifetimes_have_a_floor():
+    """beta_2 sigma ~ 40-80 makes ln t 40-80 x as sensitive to the stress-sensitivity factor as
+    to the rate factor: its design half-width is 1/20 of the others'. A lifetime of 1e-40 s
+    (failure on loading) counts as the 1 s floor, a missing one too; other values pass."""
+    from taichi_rock.gap.simulators import LIFETIME_FLOOR_S, simulated_value
+    p = diagnose.Plan(["creep_rate", "creep_sensitivity"], ["placebo"], n_conditions=1, budget=None)
+    cube = p.hypercube(0.4)
+    assert np.isclose(np.abs(cube[:, 0]).max(), 0.4, atol=0.04) and np.abs(cube[:, 1]).max() <= 0.02 + 1e-12
+    assert np.abs(cube[:, 1]).max() > 0.015
+    assert simulated_value("lifetime", 1e-40) == LIFETIME_FLOOR_S == simulated_value("lifetime", None) == 1.0
+    assert simulated_value("lifetime", 3.5e6) == 3.5e6
+    assert np.isnan(simulated_value("peak_axial_stress", None)) and simulated_value("K_Ic", 1e6) == 1e6

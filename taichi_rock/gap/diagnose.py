@@ -52,6 +52,12 @@ from .simulators import point
 
 BOUND = 2.5  # |ln factor| of a knob: x/ 12 (the preset is a calibrated starting point)
 KNOB_BOUND = {"creep_rate": math.log(1e4)}  # a rate spans decades
+# half-width of a knob in the design hypercube, relative to ``half_width``: the stress
+# sensitivity beta_2 of the Hillig-Charles law enters exp(beta_2 sigma), beta_2 sigma ~ 40-80 at
+# the contacts (HC-1: 4e-6 / Pa at 10-20 MPa), so d ln t / d ln f ~ -40 .. -80 and x/ 1.5 would
+# span some 30 in ln t, far beyond the linear range (measured, Kirchberg creep split: residual
+# sd 25 in ln t over such a design); x/ 1.02 spans about +-1, like the other knobs' +-0.4
+KNOB_SPAN = {"creep_sensitivity": 0.05}
 
 
 def default_knobs(rows):
@@ -126,15 +132,17 @@ class Plan:
         self.fits = budget is None or self.runs <= budget
 
     def hypercube(self, half_width, centre=None, batch=0):
-        """``lhs_points`` log knob settings, |theta - centre| <= half_width (scipy's Latin
-        hypercube, seeded by the batch: the same plan gives the same points)."""
+        """``lhs_points`` log knob settings, |theta_k - centre_k| <= half_width x KNOB_SPAN[k]
+        (1 for most knobs; scipy's Latin hypercube, seeded by the batch: the same plan gives the
+        same points)."""
         k = len(self.knobs)
         if not k or not self.lhs_points:
             return np.zeros((0, k))
         from scipy.stats import qmc
         u = qmc.LatinHypercube(d=k, seed=1234 + batch).random(self.lhs_points)
         c = np.zeros(k) if centre is None else np.asarray(centre, float)
-        return c + half_width * (2 * u - 1)
+        hw = half_width * np.array([KNOB_SPAN.get(kn, 1.0) for kn in self.knobs])
+        return c + hw * (2 * u - 1)
 
     @staticmethod
     def lhs_seed(batch, i):

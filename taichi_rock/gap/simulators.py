@@ -33,6 +33,12 @@ RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "c
               "creep-cstbd": 20.0}  # creep: the creep stage only (its short-term test is a separate run)
 
 
+# a creep run that fails within its first second of creep failed on loading: the lab cannot time
+# it more finely, and an error-controlled first step can report 1e-40 s, whose logarithm would
+# dominate every regression over ln t (Kirchberg creep split, coarse: 44 of 222 runs below 1e-6 s)
+LIFETIME_FLOOR_S = 1.0
+
+
 def _digest(obj) -> str:
     """Short digest of ``obj`` and of the results version (a new version never reuses old runs)."""
     return hashlib.sha1(json.dumps([RESULTS_VERSION, obj], sort_keys=True, default=str).encode()).hexdigest()[:12]
@@ -224,10 +230,7 @@ class DEMSimulator:
                     vals[r["id"]] = float("nan")
                     continue
                 key = OBSERVABLES[(r["test"], r["observable"])]
-                v = row.get(key)
-                if v is None or not (float(v) > 0):
-                    v = 1e-12 if r["observable"] == "lifetime" else float("nan")
-                vals[r["id"]] = float(v)
+                vals[r["id"]] = simulated_value(r["observable"], row.get(key))
             out.append(vals)
         return out
 
@@ -323,6 +326,14 @@ class AnalyticSimulator:
 
     def predict_wall_s(self, points, rows, workers=None, extra_points=0):
         return 0.0
+
+
+def simulated_value(observable: str, v) -> float:
+    """A run's value as the diagnosis uses it: NaN where the run measured none; a lifetime
+    below ``LIFETIME_FLOOR_S`` (or none: failure while loading) counts as the floor."""
+    if observable == "lifetime":
+        return max(float(v or 0.0), LIFETIME_FLOOR_S)
+    return float(v) if v is not None and float(v) > 0 else float("nan")
 
 
 def point(factors=None, effects=None, seed=0):
