@@ -44,6 +44,15 @@ def _digest(obj) -> str:
     return hashlib.sha1(json.dumps([RESULTS_VERSION, obj], sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
+def _run_digest(spec: list, effects: dict, seed: int, resolution) -> str:
+    """Digest of one run: its spec, effects, seed and resolution, and the seed it realises
+    where an effect offsets it (the placebo's offset is not in its strength)."""
+    key = [*spec, effects, seed, str(resolution)]
+    if fx.seed_offset(effects):
+        key.append({"realised_seed": int(seed) + fx.seed_offset(effects)})
+    return _digest(key)
+
+
 def _point_key(p):
     return _digest({"f": {k: round(float(v), 10) for k, v in sorted(p["factors"].items())},
                     "e": {k: round(float(v), 10) for k, v in sorted(p["effects"].items()) if v}, "s": p["seed"]})
@@ -125,10 +134,7 @@ class DEMSimulator:
             if scen in point.get("short_term", {}):
                 opts["short_term_load_n_per_m"] = point["short_term"][scen]
             eff = fx.acting_on(scen, point["effects"])
-            key = [preset.name, scen, opts, eff, point['seed'], str(self.resolution)]
-            if fx.seed_offset(eff):  # the realised seed too (the placebo's offset is not in its strength)
-                key.append({"realised_seed": int(point["seed"]) + fx.seed_offset(eff)})
-            name = f"{scen}_{_digest(key)}"
+            name = f"{scen}_{_run_digest([preset.name, scen, opts], eff, point['seed'], self.resolution)}"
             runs.setdefault(name, RunSpec(scen, rock=str(preset), seed=int(point["seed"]), resolution=self.resolution,
                                           options=opts, name=name, effects=eff))
         return runs
@@ -179,10 +185,7 @@ class DEMSimulator:
                     (name, spec), = sp.items()
                     spec.options.update(diameter_m=CreepCSTBD.options["diameter_m"].default,
                                         alpha=CreepCSTBD.options["alpha"].default)
-                    key = [spec.rock, spec.options, spec.effects, spec.seed, str(self.resolution)]
-                    if fx.seed_offset(spec.effects):
-                        key.append({"realised_seed": spec.seed + fx.seed_offset(spec.effects)})
-                    spec.name = f"cstbd_{_digest(key)}"
+                    spec.name = f"cstbd_{_run_digest([spec.rock, spec.options], spec.effects, spec.seed, self.resolution)}"
                     sp = {spec.name: spec}
                 (name, spec), = sp.items()
                 specs[name] = spec
