@@ -231,6 +231,16 @@ class Emulator:
 SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
 
 
+def combined_sd(rows, sd_lab, sd_sim):
+    """The sd of z's denominator per row: a lab value that is the mean of n specimens against
+    the simulated mean, the lab sd and one realisation's sd both over n; and the same for a
+    single simulated run (verification), which adds its own realisation sd."""
+    n = np.array([specimens(r) for r in rows], float)
+    sd_sim = np.asarray(sd_sim, float)
+    sd = np.sqrt((np.square(sd_lab) + np.square(sd_sim)) / n)
+    return sd, np.sqrt(np.square(sd) + np.square(sd_sim))
+
+
 def z_scores(ln_sim, ln_lab, sd, censored):
     z = (ln_sim - ln_lab) / sd
     return np.where(censored, np.minimum(z, 0.0), z)
@@ -251,12 +261,7 @@ class Fitter:
         self.sel = np.array([idx[r["id"]] for r in rows], int)
         self.lab = np.log([r["value"] for r in rows])
         self.cens = np.array([bool(r["censored"]) for r in rows])
-        n = np.array([specimens(r) for r in rows], float)
-        # a lab value that is the mean of n specimens against the simulated mean: the lab sd
-        # and the realisation sd of one specimen, both over n; a single simulated run
-        # (verification) adds its own realisation sd
-        self.sd = np.sqrt((np.square(sd_lab) + np.square(em.sd_sim[self.sel])) / n)
-        self.sd_run = np.sqrt(np.square(self.sd) + np.square(em.sd_sim[self.sel]))
+        self.sd, self.sd_run = combined_sd(rows, sd_lab, em.sd_sim[self.sel])
 
     def z(self, theta, effect=None, s=0.0, keep=None):
         z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd, self.cens)
@@ -398,9 +403,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     def scorer(wrows):
         lab = np.log([r["value"] for r in wrows])
         cens = np.array([bool(r["censored"]) for r in wrows])
-        n = np.array([specimens(r) for r in wrows], float)
-        sd = np.sqrt((np.square([sigma_ln(r) for r in wrows]) + np.square(sd_sim[widx])) / n)
-        sd_run = np.sqrt(np.square(sd) + np.square(sd_sim[widx]))
+        sd, sd_run = combined_sd(wrows, [sigma_ln(r) for r in wrows], sd_sim[widx])
         out = {"baseline": z_scores(em.ln(th_b)[widx], lab, sd, cens)}
         for c in cand:
             out[c["effect"]] = z_scores(em.ln(c["theta"], c["effect"], c["strength"])[widx], lab, sd, cens)
