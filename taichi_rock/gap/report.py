@@ -117,7 +117,8 @@ def markdown(r: dict, figs=()) -> str:
           f"({r.get('regression_dof', '?')} residual degrees of freedom; each run is its own realisation: "
           f"{r['plan']['noise_seeds']} at the preset, {r['plan'].get('lhs_points', 0)} knob settings, "
           f"{r['plan'].get('effect_seeds', 1)} per candidate and strength), pooled over the rows of one observable; "
-          "and the lab scatter (sd of ln value). Combined RMS over the calibration rows {100 * nf['relative_rms']:.1f} %. Rows without a stated "
+          f"and the lab scatter (sd of ln value). Combined RMS over the calibration rows {100 * nf['relative_rms']:.1f} %. "
+          "Rows without a stated "
           f"scatter use the assumed relative sd {DEFAULT_COV} (lifetimes: in ln units).", "",
           "| row | simulated sd (ln) | lab sd (ln) |", "|---|---|---|"]
     for i, s in nf["sim_sd_ln"].items():
