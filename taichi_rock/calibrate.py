@@ -9,6 +9,9 @@ pair, so the heterogeneity contrast of the preset is kept):
 * ``tensile``: contact tensile strength J_T and its residual; moves sigma_t, K_Ic.
 * ``cohesion``: contact cohesion J_C and its residual; moves sigma_c, K_IIc.
 * ``friction``: tan(phi) and tan(phi_r); moves sigma_c and the triaxial slope.
+* ``halving_stress``: the normal stress sigma_h that halves tan(phi) (``friction_halving_stress_pa``
+  of the preset, which must have one); bends the triaxial strength envelope: a smaller sigma_h
+  lowers the high-confinement peaks more than the UCS.
 * ``grain_scale``: the preset's grain edge d1 and zone edge d2 (the 'thesis' resolution).
   With every strength fixed, a larger grain raises K_Ic / sigma_t as sqrt(d1) (a crack tip
   contact fails when the stress averaged over its length reaches J_T); usually given with
@@ -36,7 +39,7 @@ import numpy as np
 from . import io, rocks
 from .params import ParameterError, Rock
 
-KNOBS = ("stiffness", "shear_ratio", "tensile", "cohesion", "friction", "grain_scale")
+KNOBS = ("stiffness", "shear_ratio", "tensile", "cohesion", "friction", "grain_scale", "halving_stress")
 
 # target name -> (scenario, options, summary key, SI unit label)
 TARGETS = {
@@ -46,6 +49,8 @@ TARGETS = {
     "sigma_t": ("brazilian", {"diameter_m": 0.05}, "tensile_strength_pa", "Pa"),
     "K_Ic": ("cstbd", {"theta_deg": 0.0}, "k_ic_pa_sqrt_m", "Pa m^0.5"),
     "K_IIc": ("cstbd", {"mode2": True}, "k_iic_pa_sqrt_m", "Pa m^0.5"),
+    # triaxial peaks sigma_1 at a confining pressure s3 (10, 20, 30 MPa as in Table 3.8)
+    **{f"sigma_1_{s3}MPa": ("triaxial", {"confining_pa": s3 * 1e6}, "peak_stress_pa", "Pa") for s3 in (10, 20, 30)},
 }
 
 UNITS = {"mpa": 1e6, "gpa": 1e9, "pa": 1.0, "kpa": 1e3, "mpa*m^0.5": 1e6, "mpam^0.5": 1e6, "": 1.0}
@@ -54,7 +59,8 @@ UNITS = {"mpa": 1e6, "gpa": 1e9, "pa": 1.0, "kpa": 1e3, "mpa*m^0.5": 1e6, "mpam^
 LAB_TARGETS = {
     "coconino": {"sigma_c": 118.045e6, "E": 24.8e9, "nu": 0.392, "sigma_t": 6.42e6, "K_Ic": 0.592e6,
                  "K_IIc": 0.502e6},
-    "kirchberg": {"sigma_c": 193.35e6, "E": 62.64e9, "nu": 0.22, "sigma_t": 12.58e6, "K_Ic": 1.133e6},
+    "kirchberg": {"sigma_c": 193.35e6, "E": 62.64e9, "nu": 0.22, "sigma_t": 12.58e6, "K_Ic": 1.133e6,
+                  "sigma_1_10MPa": 312.09e6, "sigma_1_20MPa": 389.06e6, "sigma_1_30MPa": 417.02e6},
 }
 
 # specimen geometry per rock for the target tests (as in the thesis)
@@ -84,10 +90,18 @@ def parse_factors(text: str) -> dict:
     return out
 
 
+def base_rock(rock) -> str:
+    """The shipped rock whose lab targets and test geometry a preset takes: ``kirchberg`` for
+    ``kirchberg``, ``kirchberg-calibrated``, ``kirchberg-calibrated-confined`` or a path
+    ``.../kirchberg-calibrated.toml``."""
+    return pathlib.Path(str(rock)).stem.split("-calibrated")[0]
+
+
 def parse_targets(text: str, rock: str) -> dict:
     """``sigma_c=118MPa,E=24.8GPa,nu=0.392`` (units MPa, GPa, Pa; K in MPa*m^0.5), or
     ``lab`` for the shipped lab values of ``rock``, or a comma list of names for a subset."""
     out = {}
+    rock = base_rock(rock)
     for item in [t.strip() for t in text.split(",") if t.strip()]:
         if item == "lab":
             if rock not in LAB_TARGETS:
@@ -139,6 +153,11 @@ def scaled_preset(d: dict, factors: dict) -> dict:
             if k in c:
                 c[k] = math.degrees(math.atan(min(math.tan(math.radians(c[k])) * f["friction"], 1e3)))
 
+    if f["halving_stress"] != 1.0:
+        if d.get("friction_halving_stress_pa") is None:
+            raise ParameterError("knob halving_stress scales the preset's friction_halving_stress_pa, and this preset "
+                                 "has none (constant friction); add friction_halving_stress_pa = VALUE (Pa, > 0) to it")
+        d["friction_halving_stress_pa"] *= f["halving_stress"]
     if f["grain_scale"] != 1.0:
         d.setdefault("grain_edge_m", Rock.grain_edge_m)  # absent: the default d1
         for k in ("grain_edge_m", "zone_edge_m", "coarse_grain_edge_m"):
@@ -194,6 +213,8 @@ def _observe(rows, specs, targets, base):
                 continue
             if scen == "cstbd" and mode2 and geo.get("mode2_method", "atkinson") != s.options.get("method"):
                 continue
+            if scen == "triaxial" and s.options.get("confining_pa") != opts["confining_pa"]:
+                continue
             vals[t].append(r[key])
     return {t: float(np.mean(v)) for t, v in vals.items()}
 
@@ -216,7 +237,7 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
 
     from .sweep import run_sweep
     base_dict, base_path = rocks.load_dict(rock)
-    base = base_path.stem
+    base = base_rock(base_path)  # the rock whose lab targets and test geometry apply
     knobs = list(knobs or default_knobs(targets))
     for k in [*knobs, *fixed]:
         if k not in KNOBS:
@@ -243,7 +264,7 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
     def preset_for(x):
         f = {k: float(math.exp(v)) for k, v in zip(knobs, x)}
         tag = "_".join(f"{k[:3]}{f[k]:.6g}" for k in knobs) + "".join(f"_{k[:3]}{v:.6g}" for k, v in fixed.items())
-        p = trials / f"{base}__{tag}.toml"
+        p = trials / f"{base_path.stem}__{tag}.toml"
         if not p.exists():
             d = scaled_preset(base_dict, {**f, **fixed})
             d["name"] = f"{base}-trial"
@@ -357,7 +378,7 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
 
 def default_knobs(targets):
     """One knob per target family present: E -> stiffness, nu -> shear_ratio, sigma_t/K_Ic ->
-    tensile, sigma_c/K_IIc -> cohesion."""
+    tensile, sigma_c/K_IIc -> cohesion, triaxial peaks -> friction."""
     k = []
     if "E" in targets:
         k.append("stiffness")
@@ -367,6 +388,8 @@ def default_knobs(targets):
         k.append("tensile")
     if "sigma_c" in targets or "K_IIc" in targets:
         k.append("cohesion")
+    if any(TARGETS[t][0] == "triaxial" for t in targets):
+        k.append("friction")
     return k
 
 

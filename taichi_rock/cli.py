@@ -223,7 +223,8 @@ def main(argv=None):
     c = sub.add_parser("calibrate", help="fit micro-parameters to lab macro-properties (scipy + Dask)")
     c.add_argument("--rock", required=True)
     c.add_argument("--targets", default="lab", help="'lab', names (E,nu,...) or name=value pairs with units, "
-                   "e.g. sigma_c=118MPa,E=24.8GPa,nu=0.392,sigma_t=6.42MPa")
+                   "e.g. sigma_c=118MPa,E=24.8GPa,nu=0.392,sigma_t=6.42MPa; triaxial peaks sigma_1_10MPa, "
+                   "sigma_1_20MPa, sigma_1_30MPa (s3 = 10, 20, 30 MPa)")
     c.add_argument("--target-tol", type=float, default=0.01,
                    help="stop once every target is within this relative error (default 0.01)")
     c.add_argument("--start", default=None, help="calibration.json of an earlier calibration, or knob=factor pairs "
@@ -231,7 +232,8 @@ def main(argv=None):
     c.add_argument("--fixed", default=None, help="knob=factor pairs applied but not fitted, e.g. grain_scale=0.62 "
                    "(grain and zone edge x 0.62)")
     c.add_argument("--check", default=None, help="properties measured in the final check only (same syntax)")
-    c.add_argument("--knobs", default=None, help="comma list of stiffness, shear_ratio, tensile, cohesion, friction, grain_scale")
+    c.add_argument("--knobs", default=None, help="comma list of stiffness, shear_ratio, tensile, cohesion, friction, "
+                   "grain_scale, halving_stress (the last needs a preset with friction_halving_stress_pa)")
     c.add_argument("--resolution", default="coarse")
     c.add_argument("--seeds", type=int, default=1, help="seeds averaged in each evaluation")
     c.add_argument("--verify-seeds", type=int, default=3, help="seeds of the final check")

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import taichi as ti
 
-from .laws.contact import INTACT, SHEAR, TENSION
+from .laws.contact import INTACT, SHEAR, TENSION, friction_factor
 from .laws.subcritical import charles_failure_length, charles_margin, charles_velocity, hillig_charles_rates
 from .params import ParameterError, _check_range
 
@@ -175,6 +175,13 @@ class Creep:
             acc += w * x / self._v(c, x)
         return acc * h / 3.0
 
+    @ti.func
+    def _tanphi(self, c):
+        """tan(phi) of contact c at its present normal stress (the rock's normal-stress-dependent
+        friction, if any, as in the mechanical step)."""
+        m = self.m
+        return m.tanphi[c] * friction_factor(m.sn[c], m.fric_soft[None])
+
     @ti.kernel
     def _charles_dt(self) -> float:
         m = self.m
@@ -186,7 +193,7 @@ class Creep:
                 v = self._v(c, a)
                 if v > 0:
                     af = charles_failure_length(a, m.clen[c], self.a0[c], m.sn[c], m.tau[c], self.jt0[c],
-                                                self.coh0[c], m.tanphi[c], self.law.K_Ic_pa_sqrt_m,
+                                                self.coh0[c], self._tanphi(c), self.law.K_Ic_pa_sqrt_m,
                                                 self.law.K_IIc_pa_sqrt_m)
                     t = 0.0
                     if af > a * (1 + 1e-12):
@@ -219,7 +226,7 @@ class Creep:
                 keep = (L - a) / (L - self.a0[c])
                 m.jt[c] = self.jt0[c] * keep
                 m.coh[c] = self.coh0[c] * keep
-                r = charles_margin(a, L, self.a0[c], m.sn[c], m.tau[c], self.jt0[c], self.coh0[c], m.tanphi[c],
+                r = charles_margin(a, L, self.a0[c], m.sn[c], m.tau[c], self.jt0[c], self.coh0[c], self._tanphi(c),
                                    self.law.K_Ic_pa_sqrt_m, self.law.K_IIc_pa_sqrt_m)
                 if r >= 1.0 - 1e-6:  # toughness or strength criterion met (Eq. 4.7): the contact fails
                     self._fail(c, TENSION if m.sn[c] > 0 else SHEAR, t_end)
@@ -236,8 +243,8 @@ class Creep:
                                               self.law.beta_1s_pa_per_s, self.law.beta_2s_per_pa)
                 if rt < 0 and m.sn[c] > 0:  # J_T falls to a tensile stress (never to a compressive one)
                     dt = ti.min(dt, ti.max(m.jt[c] - m.sn[c], 0.0) / -rt)
-                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * m.tanphi[c]:  # reachable with c >= 0
-                    cap = m.coh[c] - m.sn[c] * m.tanphi[c]
+                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * self._tanphi(c):  # reachable with c >= 0
+                    cap = m.coh[c] - m.sn[c] * self._tanphi(c)
                     dt = ti.min(dt, ti.max(cap - ti.abs(m.tau[c]), 0.0) / (-rs))
         return dt
 
@@ -255,7 +262,7 @@ class Creep:
                 m.coh[c] = ti.max(coh, 0.0)
                 if s > 0 and jt <= s * (1 + 1e-12):
                     self._fail(c, TENSION, t_end)  # strength reached (Eq. 4.9): fails in tension
-                elif tau > 0 and tau >= (coh - s * m.tanphi[c]) * (1 - 1e-12):
+                elif tau > 0 and tau >= (coh - s * self._tanphi(c)) * (1 - 1e-12):
                     self._fail(c, SHEAR, t_end)
 
     @ti.func

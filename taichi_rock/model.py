@@ -83,10 +83,10 @@ class Model:
         (self.clen, self.kn, self.ks, self.jt, self.coh, self.tanphi, self.jt_r, self.coh_r, self.tanphi_r,
          self.sn, self.tau, self.un, self.us, self.d_contact) = (_field(f, C) for _ in range(14))
         self.cf = _field(f, C, 2)
-        # unmodelled-physics switches (taichi_rock.gap.effects), off by default:
         # gap0: initial aperture of pre-existing open microcracks [m] (added to the normal
-        # opening); fric_soft: 1/sigma_ref [1/Pa] of normal-stress-dependent friction
-        # tan(phi) / (1 + max(-sigma_n, 0) fric_soft) (asperity degradation)
+        # opening; taichi_rock.gap.effects, off by default); fric_soft: 1/sigma_h [1/Pa] of
+        # normal-stress-dependent friction tan(phi) / (1 + max(-sigma_n, 0) fric_soft)
+        # (asperity degradation; the rock's friction_halving_stress_pa, plus the gap effect)
         self.gap0 = _field(f, C)
         self.fric_soft = ti.field(f, shape=())
         # platens
@@ -171,6 +171,8 @@ class Model:
         self.jt_r.from_numpy(get("residual_tensile_strength_pa"))
         self.coh_r.from_numpy(get("residual_cohesion_pa"))
         self.tanphi_r.from_numpy(np.tan(np.radians(get("residual_friction_angle_deg"))))
+        sh = a.rock.friction_halving_stress_pa
+        self.fric_soft[None] = 0.0 if sh is None else 1.0 / sh
         self.fail_step.from_numpy(np.full(C, -1, np.int32))
         # platens
         Lb = node_boundary_lengths(a)

@@ -159,11 +159,18 @@ class Rock:
     subcritical: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
     intra_granular: Optional[IntraGranular] = None  # None: unbreakable grains (the thesis's model)
+    # normal-stress-dependent contact friction (asperity degradation, not in the thesis's model):
+    # tan(phi) / (1 + sigma_n / sigma_h) for a compressive sigma_n, on peak and residual friction;
+    # sigma_h = friction_halving_stress_pa; None: constant friction
+    friction_halving_stress_pa: Optional[float] = None
 
     def digest(self) -> str:
         """Short hash of every parameter (a changed preset file gives another digest); a rock
-        with unbreakable grains hashes as before ``intra_granular`` existed."""
+        with unbreakable grains and constant friction hashes as before ``intra_granular`` and
+        ``friction_halving_stress_pa`` existed."""
         text = repr(self)
+        if self.friction_halving_stress_pa is None:
+            text = text.replace(", friction_halving_stress_pa=None", "")
         if self.intra_granular is None:
             text = text.replace(", intra_granular=None", "")
         return hashlib.sha1(text.encode()).hexdigest()[:12]
@@ -188,6 +195,9 @@ class Rock:
         names = [m.name for m in self.minerals]
         if len(set(names)) != len(names):
             raise ParameterError(f"rock {self.name!r} has duplicate mineral names {names}")
+        if self.friction_halving_stress_pa is not None:
+            _check_range("friction_halving_stress_pa", self.friction_halving_stress_pa, 0, None, lo_open=True,
+                         unit="Pa")  # leave it out for constant friction
         if self.intra_granular is not None and not isinstance(self.intra_granular, IntraGranular):
             raise ParameterError(f"rock {self.name!r}: intra_granular must be an IntraGranular, got "
                                  f"{type(self.intra_granular).__name__}")

@@ -21,7 +21,7 @@ import math
 
 import taichi as ti
 
-from .laws.contact import INTACT, mohr_coulomb_softening, stored_energy
+from .laws.contact import INTACT, friction_factor, mohr_coulomb_softening, stored_energy
 from .laws.elastic import biot_strain, hooke_plane_strain, out_of_plane_stress, polar_rotation
 from .loading import SERVO
 
@@ -134,9 +134,7 @@ class Solver:
         kn, ks, L = m.kn[c], m.ks[c], m.clen[c]
         sn0, tau0 = m.sn[c], m.tau[c]
         sn_el, tau_el = kn * un, tau0 + ks * dus
-        fric = 1.0
-        if m.fric_soft[None] > 0.0:
-            fric = 1.0 / (1.0 + ti.max(-sn_el, 0.0) * m.fric_soft[None])
+        fric = friction_factor(sn_el, m.fric_soft[None])
         st, sn, tau = mohr_coulomb_softening(m.state[c], sn_el, tau_el, m.jt[c], m.coh[c],
                                              m.tanphi[c] * fric, m.jt_r[c], m.coh_r[c], m.tanphi_r[c] * fric)
         if st != INTACT and ti.abs(d.dot(t)) > 2.0 * L:

@@ -217,6 +217,9 @@ add(P, "negative grain size",
 add(P, "negative coarse grain size (`coarse_grain_edge_m = -0.004`)",
     lambda t: preset(t, lambda d: d.update(coarse_grain_edge_m=-0.004)),
     r"coarse_grain_edge_m = -0\.004 m is outside its valid range \(0, inf[\])] m")
+add(P, "negative friction halving stress (`friction_halving_stress_pa = -4e8`)",
+    lambda t: preset(t, lambda d: d.update(friction_halving_stress_pa=-4e8)),
+    r"friction_halving_stress_pa = -400000000\.0 Pa is outside its valid range \(0, inf[\])] Pa")
 add(P, "breakable grains with three cuts (`[intra_granular] cuts = 3`)",
     lambda t: preset(t, lambda d: d.update(intra_granular={"cuts": 3})),
     r"intra_granular\.cuts = 3 is outside its valid range \{1, 2\}")

@@ -93,8 +93,8 @@ def test_preset_table_and_digest(tmp_path):
     assert r.intra_granular == IntraGranular(cuts=2, strength_factor=1.5, stiffness_factor=10.0)
     base = rocks.load("ldb")
     assert r.digest() != base.digest()
-    # a rock with whole grains hashes as it did before the field existed
-    text = repr(base).replace(", intra_granular=None", "")
+    # a rock with whole grains (and constant friction) hashes as it did before the fields existed
+    text = repr(base).replace(", intra_granular=None", "").replace(", friction_halving_stress_pa=None", "")
     assert base.digest() == hashlib.sha1(text.encode()).hexdigest()[:12]
     with pytest.raises(ParameterError, match="has unbreakable grains"):
         base.intra_contact_for(0)

@@ -41,6 +41,27 @@ def test_scaled_preset_applies_every_factor_to_every_mineral_and_pair():
     assert len(r.minerals) == 4 and d["minerals"][0]["contact"] != s["minerals"][0]["contact"]
 
 
+def test_halving_stress_knob_and_triaxial_targets():
+    d, _ = rocks.load_dict("kirchberg")
+    with pytest.raises(ParameterError, match="knob halving_stress .* has none"):
+        cal.scaled_preset(d, {"halving_stress": 0.5})
+    d["friction_halving_stress_pa"] = 4e8
+    s = cal.scaled_preset(d, {"halving_stress": 0.5, "friction": 1.1})
+    assert s["friction_halving_stress_pa"] == 2e8 and rocks.from_dict(s).friction_halving_stress_pa == 2e8
+    t = cal.parse_targets("lab", "kirchberg")
+    assert (t["sigma_1_10MPa"], t["sigma_1_20MPa"], t["sigma_1_30MPa"]) == (312.09e6, 389.06e6, 417.02e6)
+    assert cal.parse_targets("sigma_1_20MPa=400MPa", "kirchberg") == {"sigma_1_20MPa": 400e6}
+    assert cal.parse_targets("sigma_c", "kirchberg-calibrated-confined") == {"sigma_c": 193.35e6}
+    assert cal.base_rock("/x/kirchberg-calibrated.toml") == cal.base_rock("kirchberg") == "kirchberg"
+    assert "friction" in cal.default_knobs({"sigma_c": 1.0, "sigma_1_10MPa": 1.0})
+    specs = cal._specs("kirchberg.toml", "kirchberg", ["sigma_c", "sigma_1_10MPa", "sigma_1_30MPa"], (0,), "coarse")
+    assert sorted((s.scenario, s.options.get("confining_pa")) for s in specs) == [
+        ("triaxial", 10e6), ("triaxial", 30e6), ("ucs", None)]
+    rows = [{"peak_stress_pa": {None: 1.0, 10e6: 2.0, 30e6: 3.0}[s.options.get("confining_pa")]} for s in specs]
+    assert cal._observe(rows, specs, ["sigma_c", "sigma_1_10MPa", "sigma_1_30MPa"], "kirchberg") == {
+        "sigma_c": 1.0, "sigma_1_10MPa": 2.0, "sigma_1_30MPa": 3.0}
+
+
 def test_grain_scale_scales_every_grain_size_and_the_default_d1():
     d, _ = rocks.load_dict("kirchberg")
     s = cal.scaled_preset(d, {**{k: 1.0 for k in cal.KNOBS}, "grain_scale": 0.5})
@@ -109,3 +130,21 @@ def test_shipped_calibrated_preset_records_its_resolution_and_warns_elsewhere(ca
     assert "was calibrated at resolution 'thesis'" in capsys.readouterr().err
     UniaxialCompression(rock="coconino-calibrated", resolution="thesis")
     assert "calibrated at" not in capsys.readouterr().err
+
+
+def test_confined_preset_is_the_calibrated_one_with_softened_friction():
+    """kirchberg-calibrated-confined = kirchberg-calibrated with tan(phi) x 1.15 and sigma_h = 400 MPa
+    (docs/calibration.md, session 13), and nothing else changed."""
+    g, c = rocks.load("kirchberg-calibrated"), rocks.load("kirchberg-calibrated-confined")
+    assert g.friction_halving_stress_pa is None and c.friction_halving_stress_pa == 4e8
+    assert c.extra["calibration"]["resolution"] == "thesis"
+    assert cal.base_rock(c.name) == "kirchberg"
+    for i in range(len(g.minerals)):
+        for j in range(len(g.minerals)):
+            a, b = g.contact_for(i, j), c.contact_for(i, j)
+            for k in ("normal_stiffness_pa_per_m", "shear_stiffness_pa_per_m", "tensile_strength_pa", "cohesion_pa"):
+                assert getattr(a, k) == getattr(b, k)
+            for k in ("friction_angle_deg", "residual_friction_angle_deg"):
+                assert math.tan(math.radians(getattr(b, k))) == pytest.approx(
+                    1.15 * math.tan(math.radians(getattr(a, k))), rel=1e-12)
+    assert [m.youngs_modulus_pa for m in g.minerals] == [m.youngs_modulus_pa for m in c.minerals]

@@ -87,3 +87,21 @@ def test_tension_lifetime_scenario_trend_and_censoring(tmp_path):
     cen = cls(rock="single_contact", options={"stress_pa": 9e6, "t_max_s": 1.0}).run(progress=False)
     assert cen["censored"] and cen["lifetime_s"] == pytest.approx(1.0)
     assert (tmp_path / "summary.json").exists()
+
+
+def test_hillig_charles_shear_step_uses_the_rock_normal_stress_dependent_friction():
+    """Next failure time of a compressed, sheared contact: (c + |sigma| tan(phi) / (1 + |sigma| / sigma_h)
+    - |tau|) / (beta_1s exp(beta_2s |tau|)), exactly; with constant friction that cap is out of reach
+    (|tau| < |sigma| tan(phi)) and nothing fails."""
+    import math
+    from dataclasses import replace
+    c, phi, sh, sn, tau = 25e6, 40.0, 50e6, -40e6, 20e6
+    base = rock(kn=2.5e14, ks=5e13, jt=JT, c=c, phi=phi, phi_r=20.0)
+    for r, expected in ((replace(base, friction_halving_stress_pa=sh),
+                         (c - sn * math.tan(math.radians(phi)) / (1 - sn / sh) - tau) / (1e-5 * math.exp(1e-6 * tau))),
+                        (base, math.inf)):
+        model = Model(two_squares(r, 0.01), Loading())
+        model.sn.from_numpy(np.full(model.sn.shape[0], sn))
+        model.tau.from_numpy(np.full(model.tau.shape[0], tau))
+        dt = Creep(model, HC).next_step()
+        assert dt == pytest.approx(expected, rel=1e-12) if math.isfinite(expected) else dt == math.inf

@@ -48,6 +48,44 @@ def test_friction_softening_divides_tan_phi_by_one_plus_sigma_n_over_sigma_h():
     assert fx.values("friction_softening", 1.0)["friction_halving_stress_pa"] == 300e6
 
 
+def test_rock_friction_halving_stress_bends_the_shear_cap_and_adds_to_the_effect():
+    """A preset's friction_halving_stress_pa gives the cap c + sigma tan(phi) / (1 + sigma / sigma_h)
+    exactly (the same law as the gap effect); with the effect on too, the 1 / sigma_h add."""
+    from dataclasses import replace
+    sn, sh = 40e6, 50e6
+    tp = math.tan(math.radians(PHI))
+    for effect, inv in ((0.0, 1 / sh), (1.0, 1 / sh + 1 / 300e6)):
+        asm = two_squares(replace(rock(kn=KN, ks=KS, c=C, phi=PHI, c_r=0.0, phi_r=20.0),
+                                  friction_halving_stress_pa=sh), size=0.01)
+        model, solver = fixed_model(asm)
+        assert model.fric_soft[None] == pytest.approx(1 / sh, rel=1e-15)
+        fx.apply_model(model, fx.resolve({"friction_softening": effect}))
+        assert model.fric_soft[None] == pytest.approx(inv, rel=1e-12)
+        got = _shear_cap(model, solver, asm, asm.node_grain == 1, sn)
+        assert got == pytest.approx(C + sn * tp / (1 + sn * inv), rel=2e-3), effect
+
+
+def test_friction_halving_stress_is_validated_and_survives_a_preset_round_trip(tmp_path):
+    from dataclasses import replace
+    from taichi_rock import rocks
+    base = rock()
+    for bad in (-1.0, 0.0, float("inf")):
+        with pytest.raises(ParameterError, match=r"friction_halving_stress_pa = .* valid range|"
+                                                 r"friction_halving_stress_pa must be finite"):
+            replace(base, friction_halving_stress_pa=bad)
+    d, _ = rocks.load_dict("kirchberg-calibrated")
+    plain = rocks.load("kirchberg-calibrated")
+    d["friction_halving_stress_pa"] = 2.5e8
+    f = tmp_path / "soft.toml"
+    f.write_text(rocks.dumps(d))
+    soft = rocks.load(f)
+    assert soft.friction_halving_stress_pa == 2.5e8 and plain.friction_halving_stress_pa is None
+    assert soft.digest() != plain.digest()
+    # constant friction hashes as before the parameter existed (run caches stay valid): the digest
+    # every run of kirchberg-calibrated recorded since session 12
+    assert plain.digest() == "3e4c2c0d3cb8"
+
+
 def test_open_microcrack_carries_nothing_until_its_aperture_has_closed():
     asm, model, solver, right = _pair()
     closure = 5e6

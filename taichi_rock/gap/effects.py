@@ -108,8 +108,8 @@ def _strength_heterogeneity(model, p, rng):
 
 
 def _friction_softening(model, p, rng):
-    ref = p["friction_halving_stress_pa"]
-    model.fric_soft[None] = 0.0 if not math.isfinite(ref) else 1.0 / ref
+    ref = p["friction_halving_stress_pa"]  # added to the rock's own softening, if it has one
+    model.fric_soft[None] = model.fric_soft[None] + (0.0 if not math.isfinite(ref) else 1.0 / ref)
 
 
 def _open_microcracks(model, p, rng):

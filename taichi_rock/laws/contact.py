@@ -39,6 +39,19 @@ def mohr_coulomb_softening(state: ti.i32, sn_trial, tau_trial, jt, c, tanphi, jt
 
 
 @ti.func
+def friction_factor(sn, inv_halving_stress):
+    """Factor on tan(phi) of normal-stress-dependent friction (asperity degradation):
+    1 / (1 + max(-sigma_n, 0) / sigma_h), sigma_h the compressive normal stress that halves
+    tan(phi); ``inv_halving_stress`` = 1 / sigma_h in 1/Pa, 0 for constant friction.
+    The shear strength c + sigma tan(phi) / (1 + sigma / sigma_h) then bends from the slope
+    tan(phi) at low stress towards the cap c + sigma_h tan(phi) at high stress."""
+    fac = 1.0
+    if inv_halving_stress > 0.0:
+        fac = 1.0 / (1.0 + ti.max(-sn, 0.0) * inv_halving_stress)
+    return fac
+
+
+@ti.func
 def stored_energy(sn, tau, kn, ks, length):
     """Elastic energy of a sub-contact (J/m): (sigma_n^2/kn + tau^2/ks) L / 2."""
     return 0.5 * (sn * sn / kn + tau * tau / ks) * length

@@ -68,7 +68,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
     pairs = tuple((p["minerals"][0], p["minerals"][1], _contact(p, f"contact pair {p.get('minerals')}"))
                   for p in d.get("contact_pairs", []))
     known = {"name", "description", "provenance", "grain_edge_m", "zone_edge_m", "coarse_grain_edge_m", "minerals", "contact_pairs",
-             "subcritical", "calibration", "intra_granular"}
+             "subcritical", "calibration", "intra_granular", "friction_halving_stress_pa"}
     unknown = set(d) - known
     if unknown:  # a typo would otherwise fall back silently to a default (e.g. grain_edge_m)
         import difflib
@@ -82,6 +82,7 @@ def from_dict(d: dict, default_name: str = "rock") -> Rock:
                 description=d.get("description", ""), provenance=d.get("provenance", ""),
                 contact_pairs=pairs, subcritical=dict(d.get("subcritical", {})),
                 intra_granular=_intra_granular(d.get("intra_granular")),
+                friction_halving_stress_pa=d.get("friction_halving_stress_pa"),
                 extra={k: v for k, v in d.items() if k not in known or k == "calibration"})
 
 
