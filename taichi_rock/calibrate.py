@@ -97,6 +97,13 @@ def base_rock(rock) -> str:
     return pathlib.Path(str(rock)).stem.split("-calibrated")[0]
 
 
+def calibrated_name(preset_stem: str) -> str:
+    """Name of the preset a calibration of ``preset_stem`` writes: ``kirchberg`` ->
+    ``kirchberg-calibrated``; a preset that is already calibrated keeps its own name
+    (``kirchberg-calibrated-confined`` is recalibrated in place, never over ``kirchberg-calibrated``)."""
+    return preset_stem if "-calibrated" in preset_stem else f"{preset_stem}-calibrated"
+
+
 def parse_targets(text: str, rock: str) -> dict:
     """``sigma_c=118MPa,E=24.8GPa,nu=0.392`` (units MPa, GPa, Pa; K in MPa*m^0.5), or
     ``lab`` for the shipped lab values of ``rock``, or a comma list of names for a subset."""
@@ -354,23 +361,24 @@ def calibrate(rock: str, targets: dict, knobs=None, resolution="coarse", seeds=(
         if cluster is not None:
             cluster.close()
     wall = time.time() - t0
-    result = {"rock": base, "targets": targets, "knobs": knobs, "factors": best, "resolution": resolution,
+    name = calibrated_name(base_path.stem)
+    result = {"rock": base, "preset": name, "targets": targets, "knobs": knobs, "factors": best, "resolution": resolution,
               "calibration_seeds": list(seeds), "verify_seeds": vs, "evaluations": len(log),
               "optimizer": {"method": "scipy.optimize.least_squares trf", **opt},
               "fit_residuals": {t: float(math.exp(r) - 1) for t, r in zip(names, r_best)},
               "verification": spread, "wall_time_s": wall, "log": log}
     d = scaled_preset(base_dict, best)
-    d["name"] = f"{base}-calibrated"
-    d["provenance"] = (f"{base} preset calibrated by taichi-rock calibrate at resolution {resolution!r} "
+    d["name"] = name
+    d["provenance"] = (f"{base_path.stem} preset calibrated by taichi-rock calibrate at resolution {resolution!r} "
                        f"(factors {json.dumps(best)}); original: {base_dict.get('provenance', '')}")
     d["calibration"] = {"targets": {k: float(v) for k, v in targets.items()}, "resolution": str(resolution),
                         "factors": best, "seeds": list(seeds),
                         "verification_mean": {t: v["mean"] for t, v in spread.items()},
                         "verification_std": {t: v["std"] for t, v in spread.items()}}
     text = rocks.dumps(d)
-    io.atomic_write_text(out / f"{base}-calibrated.toml", text)
+    io.atomic_write_text(out / f"{name}.toml", text)
     if save_preset:
-        io.atomic_write_text(rocks.DATA_DIR / f"{base}-calibrated.toml", text)
+        io.atomic_write_text(rocks.DATA_DIR / f"{name}.toml", text)
     io.write_json(out / "calibration.json", result)
     io.atomic_write_text(out / "report.md", report(result))
     return result

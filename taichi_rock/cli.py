@@ -173,7 +173,7 @@ def cmd_calibrate(args):
                       fixed=cal.parse_factors(args.fixed) if args.fixed else None, verify_from=args.verify_from)
     print(json.dumps({"rock": r["rock"], "factors": r["factors"], "wall_time_s": r["wall_time_s"],
                       "errors_vs_target": {t: v["error_vs_target"] for t, v in r["verification"].items()}}))
-    print(f"calibrated preset: {r['rock']}-calibrated (report {args.out}/report.md)")
+    print(f"calibrated preset: {r['preset']}{'' if args.no_save else ' (installed)'} (report {args.out}/report.md)")
     return 0
 
 

@@ -53,6 +53,9 @@ def test_halving_stress_knob_and_triaxial_targets():
     assert cal.parse_targets("sigma_1_20MPa=400MPa", "kirchberg") == {"sigma_1_20MPa": 400e6}
     assert cal.parse_targets("sigma_c", "kirchberg-calibrated-confined") == {"sigma_c": 193.35e6}
     assert cal.base_rock("/x/kirchberg-calibrated.toml") == cal.base_rock("kirchberg") == "kirchberg"
+    # recalibrating a calibrated preset never overwrites the other calibrated preset of that rock
+    assert cal.calibrated_name("kirchberg") == "kirchberg-calibrated"
+    assert cal.calibrated_name("kirchberg-calibrated-confined") == "kirchberg-calibrated-confined"
     assert "friction" in cal.default_knobs({"sigma_c": 1.0, "sigma_1_10MPa": 1.0})
     specs = cal._specs("kirchberg.toml", "kirchberg", ["sigma_c", "sigma_1_10MPa", "sigma_1_30MPa"], (0,), "coarse")
     assert sorted((s.scenario, s.options.get("confining_pa")) for s in specs) == [
