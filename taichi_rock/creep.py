@@ -243,8 +243,9 @@ class Creep:
                                               self.law.beta_1s_pa_per_s, self.law.beta_2s_per_pa)
                 if rt < 0 and m.sn[c] > 0:  # J_T falls to a tensile stress (never to a compressive one)
                     dt = ti.min(dt, ti.max(m.jt[c] - m.sn[c], 0.0) / -rt)
-                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * self._tanphi(c):  # reachable with c >= 0
-                    cap = m.coh[c] - m.sn[c] * self._tanphi(c)
+                tp = self._tanphi(c)
+                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * tp:  # reachable with c >= 0
+                    cap = m.coh[c] - m.sn[c] * tp
                     dt = ti.min(dt, ti.max(cap - ti.abs(m.tau[c]), 0.0) / (-rs))
         return dt
 

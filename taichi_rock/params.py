@@ -169,10 +169,9 @@ class Rock:
         with unbreakable grains and constant friction hashes as before ``intra_granular`` and
         ``friction_halving_stress_pa`` existed."""
         text = repr(self)
-        if self.friction_halving_stress_pa is None:
-            text = text.replace(", friction_halving_stress_pa=None", "")
-        if self.intra_granular is None:
-            text = text.replace(", intra_granular=None", "")
+        for name in ("intra_granular", "friction_halving_stress_pa"):  # fields added later, off by default
+            if getattr(self, name) is None:
+                text = text.replace(f", {name}=None", "")
         return hashlib.sha1(text.encode()).hexdigest()[:12]
 
     @property
