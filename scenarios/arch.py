@@ -255,7 +255,10 @@ class Arch(Scenario):
         "law_overrides": Option("", "comma list param=value replacing parameters of the law set"),
         "a0_mean_m": Option(0.0456, "average initial microcrack length (thesis: 0.0456, 0.0228, 0.00456, 0.00228)",
                             0, None, lo_open=True, unit="m"),
-        "t_max_s": Option(1e13, "time limit; a run reaching it is censored", 0, None, lo_open=True, unit="s"),
+        "t_max_s": Option(1e60, "time limit; a run reaching it is censored (a lower bound). Far beyond "
+                           "engineering times on purpose: at low stress the laws give finite, geologic "
+                           "lifetimes, and their order is what a comparison needs", 0, None, lo_open=True,
+                           unit="s"),
         "scheme": Option("error-controlled", "time-step scheme: error-controlled or thesis (Eq. 4.17)"),
         "tolerance": Option(0.02, "error-controlled: largest RK4 step in ln(a)", 0, 1, lo_open=True, hi_open=True),
         "dt_min_s": Option(1e-5, "Eq. 4.17: minimum time step", 0, None, lo_open=True, unit="s"),

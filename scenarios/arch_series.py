@@ -42,6 +42,8 @@ def plot_lifetimes(rows, png):
         ax.loglog(a[~c], t[~c], "ko", label="this model")
     if c.any():
         ax.loglog(a[c], t[c], "k^", mfc="none", label="this model, censored (lower bound)")
+    ax.set_xticks(A0_MM, [f"{v:g}" for v in A0_MM])  # the four a0 of the thesis, not log-scale minor labels
+    ax.minorticks_off()
     ax.set_xlabel("average initial microcrack length a0 (mm)")
     ax.set_ylabel("lifetime (s)")
     ax.legend(fontsize=7)
@@ -165,14 +167,57 @@ NOTES = """## What does not agree, and why
   factor: see the sensitivity line above; a related outline at 2 m grains, `taichi-rock run arch
   --srm --resolution 2 --set foot_width_m=6 --set crown_thickness_m=4 --set end_height_m=10`,
   gave 36.7 in a probe run, so the resolution matters about as much as the outline). `--set outline_csv=FILE` takes a digitised outline.
-- **The factor of safety and the dead-weight displacement both scale with the stress level.**
-  Their product is similar for the two outlines here (41.6 x 3.25 mm = 135 mm; slender 26.0 x
-  5.83 mm = 152 mm) and the thesis's 7.0 x 13.5 mm = 95 mm: an outline about four times as
-  highly stressed as the default would land near the thesis's factor (an observation from three
-  points, not a test).
-- **Lifetimes scale with the stress to the power n_I = 16.** A stress several times lower than
-  the thesis's arch makes every lifetime orders of magnitude longer; runs that do not collapse
-  within `t_max_s` are reported as censored lower bounds, not as lifetimes.
+- **No outline of the parametric family reaches the thesis's dead-weight displacement or its
+  factor of safety (session 11, measured).** Sessions before guessed from two outlines that an
+  outline about four times as highly stressed would land near the thesis's factor (their
+  factor x displacement products, 135 and 152 mm, were near the thesis's 7.0 x 13.5 mm = 95 mm).
+  Nine outlines at 1.5 m grains (the thesis's block edge, fan zones, seed 0) say otherwise:
+
+  | crown thickness / foot width / end height (m) | grains | area (m^2) | dead-weight displacement, crown / quarter span (mm) | factor of safety [bracket] | failure location (centroid) |
+  |---|---|---|---|---|---|
+  | 6 / 20 / 14 (default) | 352 | 1731 | 3.37 / 1.31 | 43.3 [43.31, 43.38] | x = 94 m, y = 11 m (right shoulder) |
+  | 4 / 20 / 14 | 319 | 1608 | 3.03 / 1.22 | - | - |
+  | 3 / 20 / 14 | 316 | 1547 | 2.74 / 1.21 | - | - |
+  | 2.5 / 20 / 14 | 310 | 1516 | 2.57 / 1.21 | - | - |
+  | 2 / 20 / 14 | 301 | 1485 | 2.35 / 1.23 | - | - |
+  | 3 / 12 / 10 | 233 | 1104 | 3.88 / 2.34 | - | - |
+  | 4 / 6 / 8 | 202 | 896 | 5.94 / 3.68 | 27.1 [27.06, 27.13] | x = 17 m, y = 10 m (left foot) |
+  | 5 / 4 / 6 | 189 | 827 | 7.52 / 4.46 | - | - |
+  | 3 / 4 / 6 | 143 | 661 | 5.06 / 4.33 | 30.0 [29.94, 30.00] | x = 118 m, y = 9 m (right foot) |
+
+  - A thinner crown makes the crown move *less* (6 -> 2 m: 3.37 -> 2.35 mm): the parabolic
+    outline is close to the funicular of its own weight, so the crown works in compression, and
+    thinning it takes weight off. Narrow feet and low ends make it move more, up to 7.5 mm,
+    still half of the thesis's 13.5 mm.
+  - The factor of safety stays 27-43, and the failure starts at a foot or shoulder, not at the
+    thinnest part (the thesis: "the thinnest part is detached"). The product rule does not hold
+    (4 / 6 / 8: 27.1 x 5.94 mm = 161 mm).
+  - The 1.5 m grains give 43.3 on the default outline, the 3 m `coarse` grains 41.6: the
+    resolution is not the cause.
+  - The model's stiffness at this scale is the block's own (E = 55.7 GPa from K_b 27.3, G_b
+    24.0 GPa of Table 3.1; at 1.5 m grains the contacts' 2.96e13 Pa/m is nearly rigid), the
+    same input as the thesis's. A displacement 2-4 x larger under the same weight and modulus
+    needs a shape that carries its weight in bending, e.g. a thin ribbon that departs from the
+    funicular. Such a shape would also explain a factor near 7 (tension from bending at
+    J_T / 7 = 2.3 MPa). That is a reading of the numbers, not a test: without Fig. 5.1 the
+    outline can only come from the user (`--set outline_csv=FILE`).
+  - Commands: `taichi-rock run arch --srm --resolution 1.5 --set crown_thickness_m=T --set
+    foot_width_m=F --set end_height_m=E` (the displacement-only rows with `--set srm_f_start=2
+    --set srm_f_max=2.01`); 34-87 s per SRM search, 40-58 s per displacement row, beside other
+    runs.
+- **Lifetimes scale with the stress to the power n_I = 16, and this arch's are geologically long
+  (session 14).** Earlier pages stopped every lifetime run at 1e13 s and reported censored
+  bounds. With the limit at 1e60 s (`--t-max`, the series default now) every a0 collapses:
+  6.68e14, 6.01e16, 6.66e22 and 9.23e24 s for a0 = 45.6, 22.8, 4.56, 2.28 mm (coarse, seed 0;
+  `taichi-rock run arch --lifetime --resolution coarse --set a0_mean_m=A --set t_max_s=1e60`,
+  37-260 s each), monotone over ten decades as the thesis's are over eight. Each is 4e10 to 3e12
+  times the thesis's value, and that offset is what the stress level predicts: the Charles
+  velocity goes with K^16, so a contact stress x times lower lives x^16 longer, and the factor of
+  safety ratio 41.6 / 7.0 = 5.9 gives 5.9^16 = 2.4e12. The ratios between successive a0 are 90,
+  1.1e6 and 139 (thesis 40, 4.7e4, 102; a0^(1 - n/2) at a frozen stress would give 128, 7.8e4,
+  128). Read physically, the default arch does not creep to failure: even the shortest lifetime
+  is 21 million years. The same outline question as for the factor of safety decides the
+  absolute values.
 - **Resolution.** The thesis resolution (1.5 m grains, 0.465 m zones: 352 grains, 36,911 zones,
   4,231 sub-contacts for the default outline) is available (`--resolution thesis`) but was not run
   for this page: it steps at 0.89 ms a step here (measured over 2,000 steps, shared machine) against
@@ -207,7 +252,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m scenarios.arch_series", description=__doc__.split("\n\n")[0])
     p.add_argument("--resolution", default="coarse")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--t-max", type=float, default=1e13)
+    p.add_argument("--t-max", type=float, default=1e60)
     p.add_argument("--out", default="results/arch")
     p.add_argument("--doc", default="docs/arch.md")
     p.add_argument("--workers", type=int, default=2)

@@ -120,7 +120,10 @@ class Tunnel(Scenario):
         "k0": Option(0.0, "horizontal / vertical boundary stress (thesis: 0, 0.25, 0.75, 1)", 0, 1),
         "law": Option("HC-1", "subcritical parameter set of the rock preset (Sec. 5.3.1: HC-1)"),
         "law_overrides": Option("", "comma list param=value replacing parameters of the law set"),
-        "t_max_s": Option(1e10, "time limit; a run reaching it is censored", 0, None, lo_open=True, unit="s"),
+        "t_max_s": Option(1e60, "time limit; a run reaching it is censored (a lower bound). Far beyond "
+                           "engineering times on purpose: at low stress the laws give finite, geologic "
+                           "lifetimes, and their order is what a comparison needs", 0, None, lo_open=True,
+                           unit="s"),
         "scheme": Option("error-controlled", "time-step scheme: error-controlled or thesis (Eq. 4.17)"),
         "dt_min_s": Option(1e-5, "Eq. 4.17: minimum time step", 0, None, lo_open=True, unit="s"),
         "dt_max_s": Option(1e3, "Eq. 4.17: maximum time step", 0, None, lo_open=True, unit="s"),

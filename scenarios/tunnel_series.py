@@ -44,20 +44,36 @@ def compare(a, b):
     return "unresolved"
 
 
-def rises_with_k0(table):
+def sign_test_p(rises, falls):
+    """One-sided sign test: the chance of at least ``rises`` rises among rises + falls seeds if
+    a rise and a fall were equally likely (1 when no seed is resolved)."""
+    n = rises + falls
+    if n == 0:
+        return 1.0
+    from scipy.stats import binomtest
+    return float(binomtest(rises, n, 0.5, alternative="greater").pvalue)
+
+
+def rises_with_k0(table, alpha=0.05):
     """Per pair of consecutive k0 values, how many seeds rise / fall / are unresolved (both
-    censored); the verdict 'holds' if some seed rises and none falls anywhere, 'holds where
-    resolved' if no seed falls but some pairs are unresolved, else 'does not hold'."""
+    censored) and the sign test's p-value of the rises. Verdict: 'does not hold' if more seeds
+    fall than rise in some pair (or none rises anywhere); 'holds' if every pair rises in more
+    seeds than it falls with p < ``alpha`` and none is unresolved; else 'holds where resolved'
+    (no pair falls, but some pair is a tie, not significant or has censored pairs)."""
     ks = sorted(table)
     pairs = []
     for lo, hi in zip(ks, ks[1:]):
         res = [compare((a["lifetime_s"], bool(a["censored"])), (b["lifetime_s"], bool(b["censored"])))
                for a, b in zip(table[lo], table[hi])]
-        pairs.append({"k0": (lo, hi), **{k: res.count(k) for k in ("rises", "falls", "unresolved")}})
-    falls = sum(p["falls"] for p in pairs)
-    unresolved = sum(p["unresolved"] for p in pairs)
+        c = {k: res.count(k) for k in ("rises", "falls", "unresolved")}
+        pairs.append({"k0": (lo, hi), **c, "sign_test_p": sign_test_p(c["rises"], c["falls"])})
     rises = sum(p["rises"] for p in pairs)
-    verdict = ("does not hold" if falls or not rises else "holds where resolved" if unresolved else "holds")
+    if rises == 0 or any(p["falls"] > p["rises"] for p in pairs):
+        verdict = "does not hold"
+    elif all(p["rises"] > p["falls"] and p["sign_test_p"] < alpha and not p["unresolved"] for p in pairs):
+        verdict = "holds"
+    else:
+        verdict = "holds where resolved"
     return verdict, pairs
 
 
@@ -123,16 +139,23 @@ def write_doc(doc, table, strength, pictures, a):
              f"increasing lateral stress\" (no values printed). Here: **{verdict}**. Seed by seed (a censored "
              "lifetime is a lower bound, so two censored runs are not ordered): " +
              "; ".join(f"k0 {p['k0'][0]:g} -> {p['k0'][1]:g}: {p['rises']} rise, {p['falls']} fall, "
-                       f"{p['unresolved']} unresolved" for p in pairs) + ".\n")
+                       f"{p['unresolved']} unresolved (sign test p = {p['sign_test_p']:.2g})" for p in pairs) +
+             ". Geometric means over the seeds (censored runs at their bound): " +
+             ", ".join(f"k0 {k:g}: {geometric_mean([max(r['lifetime_s'], 1e-12) for r in rows]):.3g} s"
+                       for k, rows in sorted(table.items())) + ".\n")
     L.append("| k0 | lifetime per seed (s) | creep steps | failed contacts at the end (tension / shear) | "
-             "failed length within 30 deg of vertical | tension share of failed length | Kirsch sidewall ratio | "
-             "wall time (s) |")
-    L.append("|---|---|---|---|---|---|---|---|")
+             "failed length within 30 deg of vertical | tension share of failed length | share of failed length "
+             "within one radius of the wall (of that: sidewalls / crown and invert, 1/3 each if uniform) | Kirsch sidewall ratio | wall time (s) |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
     for k0, rows in sorted(table.items()):
         life = ", ".join(f"> {r['lifetime_s']:.3g}" if r["censored"] else f"{r['lifetime_s']:.3g}" for r in rows)
         fc, vert, tens = _pattern_cells(rows)
+        ov = [r["orientation"] for r in rows]
+        wall = (f"{_f(_mean([o.get('near_wall_length_fraction') for o in ov]))} "
+                f"({_f(_mean([o.get('near_wall_sidewall_fraction') for o in ov]))} / "
+                f"{_f(_mean([o.get('near_wall_crown_fraction') for o in ov]))})")
         L.append(f"| {k0:g} | {life} | {', '.join(str(r['creep_steps']) for r in rows)} | {fc} | {vert} | {tens} | "
-                 f"{_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
+                 f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
                  f"{sum(r['wall_time_s'] for r in rows):.0f} |")
     L.append("")
     if strength:
@@ -169,22 +192,74 @@ def write_doc(doc, table, strength, pictures, a):
     return doc
 
 
-NOTES = """## What this does not show
+NOTES = """## What the lifetimes mean
+
+- **Every run collapses once the time limit allows it (session 14), at k0 >= 0.25 after geologic
+  times.** Pages before session 14 stopped the creep at 1e16 s, where every k0 >= 0.25 run was
+  still standing after 1-14 creep steps, and read that as "no collapse". With the limit at 1e60 s
+  (now the default of `tunnel` and of this series) all 24 runs collapse (table above): the rise
+  of the lifetime with k0 holds in every seed from 0 to 0.25 and from 0.25 to 0.75, and from 0.75
+  to 1 it is a tie at this resolution (4 of 6 seeds rise; the geometric means differ by less than
+  the seed scatter). The crack pattern changes with k0 as the thesis describes: the tension share
+  of the failed length falls from 0.60 (k0 = 0) to 0.19 (k0 = 1), the share within 30 deg of
+  vertical from 0.58 to 0.33 (0.33 for all contacts: no preferred direction), and the share within
+  one radius of the wall rises from 0.40 to 0.80, spread round the opening (sidewalls 0.35,
+  crown and invert 0.30 of it at k0 = 1): shear cracks around the opening, the thesis's "approximate
+  circle" (picture below).
+- **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
+  calibrated on lab lifetimes of 1e-6 s to months at 73-95 % of the UCS ([creep.md](creep.md)).
+  At the k0 >= 0.25 walls it is extrapolated to 6e21-5e27 s, beyond the age of the universe
+  (4.4e17 s): the model says these openings do not creep to failure in any engineering time, and
+  the thesis's ordering survives as an ordering of those extrapolations (the thesis printed no
+  lifetimes). Uniaxial creep at the k0 = 1 wall's stress gives the same picture (sessions 10 and
+  14): the wall carries about 2 s0 = 120 MPa, 0.6 of the model's UCS, and creep-UCS of the same
+  model (coarse, seed 0, UCS 186.8 MPa) fails at 1.47e18 s at R = 0.55 and at 1.43e16 s at
+  R = 0.62 (`taichi-rock run creep-ucs --rock kirchberg --resolution coarse --set load_ratio=R
+  --set t_max_s=1e100`, 24-30 s each; session 10 stopped both at 1e16 s). The lab specimens ran
+  out at 0.73-0.84 within 1-2 months (Table 4.5), consistent with either. The opening at k0 = 1
+  lives about 4e9 times longer (geometric mean) than a uniaxial specimen at its wall stress: that stress falls off
+  within a radius of the wall, and the rock round it confines the damaged ring.
+
+## What this does not show
 
 - **At `coarse`, confinement makes this model far too strong.** With k0 >= 0.25 the opening does
   not collapse up to s0 = 300 MPa in the time-independent test, and at k0 = 0.75 and 1 almost no
   contact fails there (the wall's tangential stress is then about 2 s0 = 600 MPa, three times the
-  UCS of the same model). The creep runs with k0 >= 0.25 therefore reach the time limit with a
-  handful of failures, and the thesis's ring of shear cracks at k0 = 1 does not form. The same
+  UCS of the same model). So the time-independent test does not give the thesis's (Zhu et
+  al.'s) ring of shear cracks at k0 = 1; under creep the ring forms (above). The same
   excess shows in the triaxial tests and falls with the grain size (Kirchberg II, s3 = 20 MPa,
   seed 0: 662 MPa at `coarse`, 471 MPa at 2 mm grains, 405 MPa at 1.24 mm; lab 389 MPa; README,
-  Known limits). For the tunnel the finer mesh is not enough: at `thesis` (2 mm far-field
-  grains, 0.25 mm at the wall, 619 grains, seed 0) k0 = 1 still does not collapse up to
-  s0 = 300 MPa (12 tension, 87 shear failures; `taichi-rock run tunnel --resolution thesis --set
-  mode=strength --set k0=1 --set strength_increment=0.1`, 58 s). Real rock spalls at a wall
+  Known limits). For the tunnel a 2 mm mesh is not enough: at 2 mm far-field
+  grains (0.25 mm at the wall, 619 grains, seed 0; what `thesis` meant for Kirchberg II before its
+  grain edge was derived from the thesis's contact length, now `--resolution 0.002`) k0 = 1 still
+  does not collapse up to s0 = 300 MPa (12 tension, 87 shear failures; `taichi-rock run tunnel
+  --resolution 0.002 --set mode=strength --set k0=1 --set strength_increment=0.1`, 58 s). At the
+  Kirchberg preset's present `thesis` resolution (1.08 mm far-field grains from the thesis's
+  contact length, 0.135 mm at the wall; 1423 grains, 26,540 zones, 10,625 contacts; session 7,
+  444 s beside other runs) it does not collapse up to 300 MPa either: 446 failures (38 tension,
+  408 shear; 93 % of the failed length in shear, 98 % within the near-wall band, spread round the
+  opening: 28 % sidewall, 40 % crown), so the shear damage round the opening forms but does not
+  coalesce; the elastic check there gives Kirsch ratios 0.895 (sidewall) and 0.924 (crown). Real rock spalls at a wall
   stress well below this; spalling needs extension cracks parallel to the wall, which this
-  model's unbreakable grains barely produce there (cause not isolated).
+  model's unbreakable grains barely produce there (cause not isolated). Breakable grains
+  ([column_lock.md](column_lock.md)) do not change this at `coarse`. k0 = 1, seed 0, grains cut
+  in two with intra-granular strength factor 1 or 2: still not collapsed at 300 MPa, with 2 shear
+  failures and no intra-granular one (`taichi-rock run tunnel --rock FILE --resolution coarse
+  --set mode=strength --set k0=1`, FILE = the Kirchberg preset plus `[intra_granular]`,
+  131-134 s with two runs side by side). A likely reason, not measured: near the wall, the
+  contacts' friction (tan(phi) 1.2 and more) holds whatever shear the wall's stress state gives
+  them, on grain boundaries and on chords alike.
 
+- **Softened contact friction does not make it collapse either (session 13).** The preset fitted to
+  the triaxial peaks at the thesis resolution, `kirchberg-calibrated-confined` (tan(phi) / (1 +
+  sigma_n / 400 MPa); triaxial peaks within 5 % of the lab at s3 = 10-30 MPa, docs/calibration.md),
+  in the time-independent test at the thesis resolution (1423 grains, 10,625 contacts, seed 0;
+  `taichi-rock run tunnel --rock kirchberg-calibrated-confined --resolution thesis --set mode=strength
+  --set k0=K`): k0 = 0.25 does not collapse up to s0 = 300 MPa (688 failed contacts, 68 tension / 620
+  shear, wall displacement 75 um; 564 s beside three other runs); k0 = 1 does not either (156 failed contacts, 8 tension / 148 shear, 66 um; Kirsch ratios 0.896 / 0.923; 779 s), fewer failures than the thesis's parameters gave (446). So the over-strength of the
+  opening is not the triaxial over-strength of the contacts: a model whose confined strength matches
+  the lab still carries a wall stress of about 3 x 300 MPa at k0 = 0.25. What a real wall does there,
+  spalling by extension cracks parallel to the free face, is still missing.
 - The thesis prints no tunnel lifetimes, only their order with k0 and the fracture patterns
   (Fig. 5.6); the numbers here cannot be compared with it, only the order and the pattern.
 - The plate is finite (W0 / D0 = 4): the wall stresses exceed Kirsch's (the sidewall ratio in the
@@ -199,7 +274,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m scenarios.tunnel_series", description=__doc__.split("\n\n")[0])
     p.add_argument("--resolution", default="coarse")
     p.add_argument("--seeds", type=int, default=3)
-    p.add_argument("--t-max", type=float, default=1e16)
+    p.add_argument("--t-max", type=float, default=1e60)
     p.add_argument("--out", default="results/tunnel")
     p.add_argument("--doc", default="docs/tunnel.md")
     p.add_argument("--strength-seeds", type=int, default=1, help="seeds of the time-independent test (0: none)")

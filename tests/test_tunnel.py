@@ -155,5 +155,13 @@ def test_series_orders_censored_lifetimes_as_lower_bounds():
              1.0: [run(1e16, True), run(1e16, True)]}
     verdict, pairs = rises_with_k0(table)
     assert verdict == "holds where resolved" and pairs[0]["rises"] == 2 and pairs[1]["unresolved"] == 2
+    assert pairs[0]["sign_test_p"] == 0.25  # 2 of 2 seeds rise: (1/2)^2
     table[1.0][0] = run(1.0, False)
     assert rises_with_k0(table)[0] == "does not hold"
+    # six seeds each rising: 'holds' (p = 1/64); one pair with 4 rises and 2 falls is not significant
+    six = {k: [run(10.0 ** (k * 10 + s), False) for s in range(6)] for k in (0.0, 0.5, 1.0)}
+    assert rises_with_k0(six)[0] == "holds"
+    six[1.0] = [run(10.0 ** (6 + s), False) for s in range(4)] + [run(1.0, False), run(1.0, False)]
+    verdict, pairs = rises_with_k0(six)
+    assert verdict == "holds where resolved" and (pairs[1]["rises"], pairs[1]["falls"]) == (4, 2)
+    assert abs(pairs[1]["sign_test_p"] - 22 / 64) < 1e-12
