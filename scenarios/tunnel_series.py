@@ -206,6 +206,14 @@ NOTES = """## What the lifetimes mean
   one radius of the wall rises from 0.40 to 0.80, spread round the opening (sidewalls 0.35,
   crown and invert 0.30 of it at k0 = 1): shear cracks around the opening, the thesis's "approximate
   circle" (picture below).
+- **At the thesis resolution the order is the same (session 14).** 1423 grains, 10,625 contacts,
+  seed 0 (`taichi-rock run tunnel --resolution thesis --set k0=K`, 361-400 s each with two runs
+  side by side): lifetimes 4.7 s, 7.6e18 s, 2.4e22 s and 4.0e21 s for k0 = 0, 0.25, 0.75, 1,
+  rising up to 0.75 and falling from 0.75 to 1 (as in 2 of the 6 coarse seeds). The pattern moves
+  as at `coarse`: tension share of the failed length 0.58, 0.57, 0.49, 0.44; share within 30 deg
+  of vertical 0.56, 0.49, 0.34, 0.32 (all contacts 0.35); share within one radius of the wall
+  0.40, 0.81, 0.91, 0.99. At k0 = 1, 2,314 contacts fail (1,038 tension, 1,276 shear) in a ring
+  round the opening, a quarter of them at the sidewalls and 37 % at crown and invert.
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated on lab lifetimes of 1e-6 s to months at 73-95 % of the UCS ([creep.md](creep.md)).
   At the k0 >= 0.25 walls it is extrapolated to 6e21-5e27 s, beyond the age of the universe
