@@ -145,7 +145,8 @@ def write_doc(doc, table, strength, pictures, a):
                        for k, rows in sorted(table.items())) + ".\n")
     L.append("| k0 | lifetime per seed (s) | creep steps | failed contacts at the end (tension / shear) | "
              "failed length within 30 deg of vertical | tension share of failed length | share of failed length "
-             "within one radius of the wall (of that: sidewalls / crown and invert, 1/3 each if uniform) | Kirsch sidewall ratio | wall time (s) |")
+             "within one radius of the wall (of that: sidewalls / crown and invert, 1/3 each if uniform) | "
+             "Kirsch sidewall ratio | wall time (s) |")
     L.append("|---|---|---|---|---|---|---|---|---|")
     for k0, rows in sorted(table.items()):
         life = ", ".join(f"> {r['lifetime_s']:.3g}" if r["censored"] else f"{r['lifetime_s']:.3g}" for r in rows)
@@ -215,7 +216,8 @@ NOTES = """## What the lifetimes mean
   0.40, 0.81, 0.91, 0.99. At k0 = 1, 2,314 contacts fail (1,038 tension, 1,276 shear) in a ring
   round the opening, a quarter of them at the sidewalls and 37 % at crown and invert.
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
-  calibrated on lab lifetimes of 1e-6 s to months at 73-95 % of the UCS ([creep.md](creep.md)).
+  calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
+  (Table 4.5, [creep.md](creep.md)).
   At the k0 >= 0.25 walls it is extrapolated to 6e21-5e27 s, beyond the age of the universe
   (4.4e17 s): the model says these openings do not creep to failure in any engineering time, and
   the thesis's ordering survives as an ordering of those extrapolations (the thesis printed no
@@ -225,8 +227,8 @@ NOTES = """## What the lifetimes mean
   R = 0.62 (`taichi-rock run creep-ucs --rock kirchberg --resolution coarse --set load_ratio=R
   --set t_max_s=1e100`, 24-30 s each; session 10 stopped both at 1e16 s). The lab specimens ran
   out at 0.73-0.84 within 1-2 months (Table 4.5), consistent with either. The opening at k0 = 1
-  lives about 4e9 times longer (geometric mean) than a uniaxial specimen at its wall stress: that stress falls off
-  within a radius of the wall, and the rock round it confines the damaged ring.
+  lives about 4e9 times longer (geometric mean) than a uniaxial specimen at its wall stress:
+  that stress falls off within a radius of the wall, and the rock round it confines the damaged ring.
 
 ## What this does not show
 
