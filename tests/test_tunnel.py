@@ -144,6 +144,20 @@ def test_time_independent_k0_0_collapses_by_two_vertical_tensile_fractures(tmp_p
     assert "lifetime_s" not in s and (tmp_path / "curves.csv").exists()
 
 
+def test_k0_1_creeps_to_collapse_by_a_shear_ring(tmp_path):
+    """Under the held s0 = 60 MPa, k0 = 1 (wall stress ~120 MPa, 0.6 of the UCS) the HC-1 creep
+    collapses the opening only after a geologic time (coarse, seed 0: 1.8e26 s); the damage is
+    a ring of mostly shear failures next to the wall with no preferred direction, unlike the
+    vertical tensile fractures of k0 = 0 (docs/tunnel.md)."""
+    s = get("tunnel")(rock="kirchberg", resolution="coarse", options={"k0": 1.0, "checkpoint_every_s": 0.0}).run(
+        out=tmp_path, progress=False)
+    assert not s["censored"] and 1e22 < s["lifetime_s"] < 1e30  # default t_max_s 1e60: the run ends in collapse
+    o = s["orientation"]
+    assert o["shear_length_fraction"] > 0.7
+    assert o["near_wall_length_fraction"] > 0.7
+    assert abs(o["fraction_within_30deg_of_vertical"] - o["all_contacts_within_30deg_of_vertical"]) < 0.05
+
+
 def test_series_orders_censored_lifetimes_as_lower_bounds():
     from scenarios.tunnel_series import compare, rises_with_k0
     assert compare((10.0, False), (1e16, True)) == "rises"  # a censored run above a failure
