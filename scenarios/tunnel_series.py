@@ -95,6 +95,14 @@ def _pattern_cells(rows):
             _f(_mean([o["tension_length_fraction"] for o in ov])))
 
 
+def _near_wall_cells(rows):
+    """Seed means of the failed length within one radius of the wall, and of where it lies round
+    the opening ('sidewalls / crown and invert')."""
+    ov = [r["orientation"] for r in rows]
+    m = lambda k: _f(_mean([o.get(k) for o in ov]))  # noqa: E731
+    return m("near_wall_length_fraction"), f"{m('near_wall_sidewall_fraction')} / {m('near_wall_crown_fraction')}"
+
+
 def plot_lifetimes(table, png):
     import matplotlib
     matplotlib.use("Agg")
@@ -151,10 +159,8 @@ def write_doc(doc, table, strength, pictures, a):
     for k0, rows in sorted(table.items()):
         life = ", ".join(f"> {r['lifetime_s']:.3g}" if r["censored"] else f"{r['lifetime_s']:.3g}" for r in rows)
         fc, vert, tens = _pattern_cells(rows)
-        ov = [r["orientation"] for r in rows]
-        wall = (f"{_f(_mean([o.get('near_wall_length_fraction') for o in ov]))} "
-                f"({_f(_mean([o.get('near_wall_sidewall_fraction') for o in ov]))} / "
-                f"{_f(_mean([o.get('near_wall_crown_fraction') for o in ov]))})")
+        near, where = _near_wall_cells(rows)
+        wall = f"{near} ({where})"
         L.append(f"| {k0:g} | {life} | {', '.join(str(r['creep_steps']) for r in rows)} | {fc} | {vert} | {tens} | "
                  f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
                  f"{sum(r['wall_time_s'] for r in rows):.0f} |")
@@ -171,10 +177,7 @@ def write_doc(doc, table, strength, pictures, a):
             st = ", ".join(f"> {r['strength_bracket_pa'][0] / 1e6:.4g}" if r["strength_censored"] else
                            f"{r['failure_stress_pa'] / 1e6:.4g}" for r in rows)
             fc, vert, tens = _pattern_cells(rows)
-            ov = [r["orientation"] for r in rows]
-            L.append(f"| {k0:g} | {st} | {fc} | {vert} | {tens} | "
-                     f"{_f(_mean([o.get('near_wall_sidewall_fraction') for o in ov]))} / "
-                     f"{_f(_mean([o.get('near_wall_crown_fraction') for o in ov]))} | "
+            L.append(f"| {k0:g} | {st} | {fc} | {vert} | {tens} | {_near_wall_cells(rows)[1]} | "
                      f"{sum(r['wall_time_s'] for r in rows):.0f} |")
         L.append("")
     L.append("Orientation statistic (`taichi_rock.analysis.failure_modes.orientation_histogram` about the "
