@@ -84,6 +84,7 @@ from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
+from taichi_rock.srm import base_strengths, reduce_strengths, strength_reduction
 
 from .base import Option, Progress, Scenario, grain_edge_from
 from .creep import CreepCheckpoints, creep_to_failure, relax_or_run_away
@@ -169,48 +170,11 @@ def arch_specimen(points, name="outline_csv") -> Specimen:
 
 
 # ------------------------------------------------------------------ state helpers
-STRENGTH_FIELDS = ("jt", "coh", "tanphi", "jt_r", "coh_r", "tanphi_r")
-
-
-def reduce_strengths(model, base: dict, factor: float) -> None:
-    """Divide every sub-contact's J_T, J_C, tan(phi) (peak and residual) by ``factor``
-    (thesis Sec. 5.2.2: J_trial = J / F, tan(phi_trial) = tan(phi) / F)."""
-    for k in STRENGTH_FIELDS:
-        getattr(model, k).from_numpy(base[k] / factor)
-
-
 def support_reaction(model, nodes) -> np.ndarray:
     """Total force (N/m) the supports exert on the arch at ``nodes``: the reaction that holds
     a fixed node is minus the net force on it (Solver.node)."""
     f = model.f.to_numpy()[: model.N]
     return -f[nodes].sum(axis=0)
-
-
-def strength_reduction(trial, tolerance: float, f_start: float = 2.0, f_max: float = 64.0) -> dict:
-    """Bracket and bisect the factor of safety. ``trial(F)`` returns True if the arch fails at
-    F. F = f_start, doubled while stable (beyond f_max: censored), then bisection until the
-    bracket [stable, failed] is at most ``tolerance`` wide; F = 1 is the equilibrated state.
-    Returns {factor_of_safety, fos_bracket, fos_censored, order: [(F, failed)]}."""
-    lo, hi, order = 1.0, None, []
-    F = f_start
-    while hi is None and F <= f_max * (1 + 1e-12):
-        failed = bool(trial(F))
-        order.append((F, failed))
-        if failed:
-            hi = F
-        else:
-            lo, F = F, 2.0 * F
-    if hi is None:
-        return {"factor_of_safety": lo, "fos_bracket": [lo, None], "fos_censored": True, "order": order}
-    while hi - lo > tolerance:
-        F = 0.5 * (lo + hi)
-        failed = bool(trial(F))
-        order.append((F, failed))
-        if failed:
-            hi = F
-        else:
-            lo = F
-    return {"factor_of_safety": 0.5 * (lo + hi), "fos_bracket": [lo, hi], "fos_censored": False, "order": order}
 
 
 def _below(name, value, bound_name, bound, closed=False):
@@ -408,7 +372,7 @@ class Arch(Scenario):
         grav = self.gravity_summary(model, solver, support, g_steps, mon)
         objects = {"model": model, "solver": solver}
         eq = checkpoint.snapshot(objects)
-        base = {k: getattr(model, k).to_numpy() for k in STRENGTH_FIELDS}
+        base = base_strengths(model)
         x_eq = model.positions()
         state_eq = model.contact_states()
         u0 = np.linalg.norm(model.displacements()[mon_ids], axis=1).max()

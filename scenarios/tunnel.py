@@ -58,7 +58,7 @@ import time
 
 import numpy as np
 
-from taichi_rock import checkpoint, geometry
+from taichi_rock import checkpoint, geometry, vtu
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
 from taichi_rock.analysis.failure_modes import orientation_histogram
 from taichi_rock.creep import Creep, law_from_preset
@@ -66,6 +66,7 @@ from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
+from taichi_rock.srm import base_strengths, reduce_strengths, strength_reduction
 
 from .base import Option, Progress, Scenario
 from .creep import CreepCheckpoints, creep_to_failure, relax_or_run_away
@@ -111,6 +112,7 @@ def wall_stress(asm, sig, centre, radius, s0, k0, where, band, half_angle=12.0):
 class Tunnel(Scenario):
     name = "tunnel"
     description = "circular opening in a plate under constant s0, k0 s0: Kirsch check, damage, lifetime (Sec. 5.3)"
+    modes = ("lifetime", "strength", "srm")  # the CLI's --lifetime / --srm set option mode
     options = {
         "width_m": Option(0.05, "plate width and height W0 (Sec. 5.3.1: 50 mm)", 0, None, lo_open=True, unit="m"),
         "hole_diameter_m": Option(0.0125, "opening diameter D0 (Sec. 5.3.1: 12.5 mm), < width_m", 0, None,
@@ -145,7 +147,13 @@ class Tunnel(Scenario):
         "resume": Option(False, "continue from OUT/checkpoint.npz"),
         "stop_after_creep_steps": Option(0, "checkpoint and stop after this many creep steps (0: run on)", 0, None),
         "mode": Option("lifetime", "lifetime: hold s0 and creep to collapse; strength: the time-independent "
-                       "test, raise s0 (k0 fixed) until the opening collapses", choices=("lifetime", "strength")),
+                       "test, raise s0 (k0 fixed) until the opening collapses; srm: the time-independent "
+                       "test at the held s0, strength reduction (J_T, J_C, tan(phi) / F) to a factor of safety",
+                       choices=("lifetime", "strength", "srm")),
+        "srm_f_start": Option(2.0, "srm mode: first trial factor, doubled while stable", 1, None, lo_open=True),
+        "srm_f_max": Option(64.0, "srm mode: largest trial factor (beyond: censored)", 1, None, lo_open=True),
+        "srm_tolerance": Option(0.05, "srm mode: final width of the bracket [stable F, failed F]", 0, None,
+                                lo_open=True),
         "strength_increment": Option(0.025, "strength mode: s0 increment as a fraction of s0_pa", 0, 1,
                                      lo_open=True),
         "max_load_factor": Option(5.0, "strength mode: stop (censored) at this multiple of s0_pa", 0, None,
@@ -218,6 +226,20 @@ class Tunnel(Scenario):
             res[f"kirsch_{where}_zones"] = n
         return res
 
+    def ramp(self, model, solver, prog) -> dict:
+        """Stage 2: boundary pressures up to s0, k0 s0 in ``load_increments`` steps, each relaxed."""
+        o = self.opts
+        n_inc, steps = o["load_increments"], 0
+        for k in range(1, n_inc + 1):
+            s = o["s0_pa"] * k / n_inc
+            self.set_boundary_stress(model, s)
+            steps += solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
+            fc = model.failed_counts()
+            prog.update(f"{self.name} k0 = {o['k0']:g}: loading {s / 1e6:.1f} MPa, failed "
+                        f"{fc['tension'] + fc['shear']}/{model.C}")
+        return {"steps": steps, "unbalanced_ratio": solver.unbalanced_force_ratio(),
+                "failed_contacts": model.failed_counts()}
+
     # ------------------------------------------------------------ statistics
     def failure_statistics(self, asm, state, c, a):
         h = orientation_histogram(asm, state, axis_angle_deg=90.0, within_deg=30.0)
@@ -256,6 +278,8 @@ class Tunnel(Scenario):
         self.init_runtime()
         if self.opts["mode"] == "strength":
             return self.run_strength(out, progress)
+        if self.opts["mode"] == "srm":
+            return self.run_srm(out, progress)
         t_start = time.time()
         o = self.opts
         out = None if out is None else pathlib.Path(out)
@@ -288,17 +312,7 @@ class Tunnel(Scenario):
             resumed_at = creep.time
         else:
             elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
-            n_inc = o["load_increments"]
-            ramp_steps = 0
-            for k in range(1, n_inc + 1):
-                s = o["s0_pa"] * k / n_inc
-                self.set_boundary_stress(model, s)
-                ramp_steps += solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
-                fc = model.failed_counts()
-                prog.update(f"{self.name} k0 = {o['k0']:g}: loading {s / 1e6:.1f} MPa, failed "
-                            f"{fc['tension'] + fc['shear']}/{model.C}")
-            ramp = {"steps": ramp_steps, "unbalanced_ratio": solver.unbalanced_force_ratio(),
-                    "failed_contacts": model.failed_counts()}
+            ramp = self.ramp(model, solver, prog)
             rows = {k: [] for k in self.curve_columns}
             loop, uw0, resumed_at = None, wall_state()[0], None
         state = {"last": rows["wall_displacement_m"][-1] if rows["wall_displacement_m"] else uw0}
@@ -434,6 +448,107 @@ class Tunnel(Scenario):
         self.curves = rows
         if out is not None:
             self.capture(model, float(np.nextafter(rows["s0_pa"][-1], np.inf)), "final")
+            self.write_series(out, asm)
+            self.write(out, summary, rows)
+        return summary
+
+
+    def run_srm(self, out=None, progress=True):
+        """Time-independent test at the held boundary stresses: strength reduction (as the arch,
+        thesis Sec. 5.2.2). The ramped and equilibrated model is the F = 1 state; each trial
+        restores it, divides J_T, J_C and tan(phi) (peak and residual) of every sub-contact by F
+        and relaxes. A trial fails by the collapse criterion of the creep and strength modes: the
+        relaxation does not settle within ``relax_steps`` + ``collapse_steps`` and u_w grew by more
+        than ``collapse_ratio`` x u_w at F = 1, or u_w exceeds ``collapse_wall_fraction`` x the
+        radius. F doubles from ``srm_f_start`` while stable, then bisects to ``srm_tolerance``.
+        The crack pattern is taken at the smallest failed F (``critical``)."""
+        t_start = time.time()
+        o = self.opts
+        out = None if out is None else pathlib.Path(out)
+        prog = Progress(progress)
+        spec, tess, d2, hmin, c, a = self.geometry()
+        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
+        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
+        solver = Solver(model)
+        self.model, self.solver, self.assembly = model, solver, asm
+        wall = asm.nodes_tagged("hole")
+
+        def u_wall():
+            return wall_rms(model.positions()[wall] - asm.node_ref[wall])
+
+        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+        ramp = self.ramp(model, solver, prog)
+        limit = o["collapse_wall_fraction"] * a
+        uw_eq = u_wall()
+        settled_eq, uw1 = relax_or_run_away(solver, o, u_wall, uw_eq, limit)
+        failed_on_loading = (not settled_eq and uw1 - uw_eq > o["collapse_ratio"] * uw_eq) or uw1 > limit
+        objects = {"model": model, "solver": solver}
+        eq = checkpoint.snapshot(objects)
+        base = base_strengths(model)
+        state_eq, uw_eq = model.contact_states(), u_wall()
+        self.start_captures(keep=16)
+        trials, caps = [], {}
+
+        def trial(F):
+            checkpoint.restore(objects, eq)
+            reduce_strengths(model, base, F)
+            steps0 = solver.steps
+            solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
+            settled, uw = relax_or_run_away(solver, o, u_wall, u_wall(), limit)
+            failed = bool((not settled and uw - uw_eq > o["collapse_ratio"] * uw_eq) or uw > limit)
+            st = model.contact_states()
+            new = (st != 0) & (state_eq == 0)
+            trials.append({"trial_factor": F, "failed": failed, "settled": bool(settled),
+                           "steps": int(solver.steps - steps0), "wall_displacement_m": uw,
+                           "unbalanced_ratio": solver.unbalanced_force_ratio(),
+                           "new_failed_tension": int(np.sum(new & (st == 1))),
+                           "new_failed_shear": int(np.sum(new & (st == 2))),
+                           "failed_contacts": model.failed_counts(),
+                           "orientation": self.failure_statistics(asm, st, c, a)})
+            if out is not None:
+                caps[F] = (failed, vtu.capture(model))
+            prog.update(f"{self.name} k0 = {o['k0']:g} SRM F = {F:.4g}: {'failed' if failed else 'stable'}, "
+                        f"u_w {uw:.3e} m, {trials[-1]['steps']} steps")
+            return failed
+
+        if failed_on_loading:
+            res = {"factor_of_safety": None, "fos_bracket": [None, 1.0], "fos_censored": False, "order": []}
+        else:
+            res = strength_reduction(trial, o["srm_tolerance"], o["srm_f_start"], o["srm_f_max"])
+        prog.done()
+        hi = res["fos_bracket"][1]
+        critical = next((t for t in trials if t["trial_factor"] == hi), None)
+        stable = next((t for t in trials if t["trial_factor"] == res["fos_bracket"][0]), None)
+        summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
+                   **asm.summary(), "options": o, "mode": "srm", "k0": o["k0"], "s0_pa": o["s0_pa"],
+                   "width_m": o["width_m"], "hole_diameter_m": o["hole_diameter_m"], "wall_grain_edge_m": hmin,
+                   "factor_of_safety": res["factor_of_safety"], "fos_bracket": res["fos_bracket"],
+                   "fos_censored": res["fos_censored"], "srm_tolerance": o["srm_tolerance"],
+                   "failed_on_loading": bool(failed_on_loading), **elastic, "ramp": ramp,
+                   "failure_criterion": "relaxation unsettled after relax_steps + collapse_steps and u_w growth "
+                                        "beyond the F = 1 state > collapse_ratio x u_w(F = 1), or u_w > "
+                                        "collapse_wall_fraction x radius",
+                   "reduced": "J_T, J_C, tan(phi) and residual J_T, J_C, tan(phi) of every sub-contact divided by F",
+                   "wall_displacement_equilibrium_m": uw_eq, "failed_contacts_equilibrium":
+                       {"tension": int(np.sum(state_eq == 1)), "shear": int(np.sum(state_eq == 2))},
+                   "trials": trials, "n_contacts": model.C,
+                   "failed_contacts": critical["failed_contacts"] if critical else model.failed_counts(),
+                   "critical": critical, "last_stable": stable,
+                   "orientation": critical["orientation"] if critical else None,
+                   "steps": solver.steps, "wall_time_s": time.time() - t_start}
+        rows = {"trial_factor": [t["trial_factor"] for t in trials], "failed": [int(t["failed"]) for t in trials],
+                "steps": [t["steps"] for t in trials], "wall_displacement_m": [t["wall_displacement_m"] for t in trials],
+                "monitor_increment_m": [t["wall_displacement_m"] - uw_eq for t in trials],
+                "new_failed_tension": [t["new_failed_tension"] for t in trials],
+                "new_failed_shear": [t["new_failed_shear"] for t in trials]}
+        self.curves, self.trials = rows, trials
+        if out is not None:
+            checkpoint.restore(objects, eq)  # unreduced strengths: the F = 1 state
+            self._captures.append((1.0, "F = 1 (equilibrium)", vtu.capture(model)))
+            for F, (failed, st) in sorted(caps.items()):
+                self._captures.append((F, f"F = {F:.4g} {'failed' if failed else 'stable'}", st))
+                if F == hi:
+                    self._peak_capture = (F, "peak", st)
             self.write_series(out, asm)
             self.write(out, summary, rows)
         return summary

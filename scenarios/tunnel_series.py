@@ -6,7 +6,8 @@ held boundary stresses, the crack pattern statistics, and pictures. Regenerate w
 1. ``tunnel`` at ``--resolution`` (default coarse) for every k0 and seed, through the Dask
    sweep layer (finished runs in OUT are reused), time limit ``--t-max``.
 2. ``tunnel --set mode=strength`` (the time-independent test: s0 raised until collapse) for
-   every k0 and ``--strength-seeds`` seeds.
+   every k0 and ``--strength-seeds`` seeds, and ``tunnel --srm`` (strength reduction at the held
+   s0: a factor of safety and the crack pattern at failure) for ``--srm-seeds`` seeds.
 3. docs/tunnel.md: lifetimes per k0 and seed (censored runs as lower bounds), whether they rise
    with k0, the crack-orientation statistic (failed length within 30 deg of vertical, tension /
    shear split), the Kirsch check of the elastic stage, a lifetime-vs-k0 plot and crack
@@ -54,17 +55,29 @@ def sign_test_p(rises, falls):
     return float(binomtest(rises, n, 0.5, alternative="greater").pvalue)
 
 
-def rises_with_k0(table, alpha=0.05):
+def lifetime_of(run):
+    """(lifetime, censored) of a ``lifetime`` run."""
+    return run["lifetime_s"], bool(run["censored"])
+
+
+def factor_of_safety_of(run):
+    """(factor of safety, censored) of an ``srm`` run; collapsed on loading counts as 0."""
+    if run.get("failed_on_loading"):
+        return 0.0, False
+    return run["factor_of_safety"], bool(run["fos_censored"])
+
+
+def rises_with_k0(table, alpha=0.05, value=lifetime_of):
     """Per pair of consecutive k0 values, how many seeds rise / fall / are unresolved (both
-    censored) and the sign test's p-value of the rises. Verdict: 'does not hold' if more seeds
-    fall than rise in some pair (or none rises anywhere); 'holds' if every pair rises in more
-    seeds than it falls with p < ``alpha`` and none is unresolved; else 'holds where resolved'
-    (no pair falls, but some pair is a tie, not significant or has censored pairs)."""
+    censored) in ``value(run)`` (a (number, censored) pair; default the lifetime) and the sign
+    test's p-value of the rises. Verdict: 'does not hold' if more seeds fall than rise in some
+    pair (or none rises anywhere); 'holds' if every pair rises in more seeds than it falls with
+    p < ``alpha`` and none is unresolved; else 'holds where resolved' (no pair falls, but some
+    pair is a tie, not significant or has censored pairs)."""
     ks = sorted(table)
     pairs = []
     for lo, hi in zip(ks, ks[1:]):
-        res = [compare((a["lifetime_s"], bool(a["censored"])), (b["lifetime_s"], bool(b["censored"])))
-               for a, b in zip(table[lo], table[hi])]
+        res = [compare(value(a), value(b)) for a, b in zip(table[lo], table[hi])]
         c = {k: res.count(k) for k in ("rises", "falls", "unresolved")}
         pairs.append({"k0": (lo, hi), **c, "sign_test_p": sign_test_p(c["rises"], c["falls"])})
     rises = sum(p["rises"] for p in pairs)
@@ -124,9 +137,44 @@ def plot_lifetimes(table, png):
     return _save(fig, png)
 
 
-def write_doc(doc, table, strength, pictures, a):
+def _pairs_text(pairs):
+    return "; ".join(f"k0 {p['k0'][0]:g} -> {p['k0'][1]:g}: {p['rises']} rise, {p['falls']} fall, "
+                     f"{p['unresolved']} unresolved (sign test p = {p['sign_test_p']:.2g})" for p in pairs)
+
+
+def srm_section(srm) -> list[str]:
+    """Lines of the strength-reduction table: factor of safety per k0 and seed, its order with
+    k0, and the crack pattern at the smallest failed factor."""
+    verdict, pairs = rises_with_k0(srm, value=factor_of_safety_of)
+    L = ["## Time-independent test at the held stresses (mode `srm`)\n",
+         "Strength reduction as for the arch (thesis Sec. 5.2.2): the tunnel loaded to s0, k0 s0 and "
+         "equilibrated, then J_T, J_C and tan(phi) of every contact divided by a trial factor F until the "
+         "opening collapses by the creep runs' criterion (`scenarios/tunnel.py`, `run_srm`); bisection to "
+         f"{next(iter(srm.values()))[0]['srm_tolerance']:g}. Creep lowers the same strengths, contact by "
+         "contact where they are loaded; strength reduction lowers them everywhere at once. The crack "
+         "pattern is the one at the smallest failed F.\n",
+         f"Factor of safety rises with k0: **{verdict}**. Seed by seed: {_pairs_text(pairs)}.\n",
+         "| k0 | factor of safety per seed | mean | failed contacts at the smallest failed F (tension / shear) | "
+         "failed length within 30 deg of vertical | tension share of failed length | share of failed length "
+         "within one radius of the wall (sidewalls / crown and invert) | wall time (s) |",
+         "|---|---|---|---|---|---|---|---|"]
+    for k0, rows in sorted(srm.items()):
+        fos = [factor_of_safety_of(r) for r in rows]
+        cells = ", ".join("< 1" if r.get("failed_on_loading") else (f"> {f:.3g}" if c else f"{f:.3g}")
+                          for r, (f, c) in zip(rows, fos))
+        fc, vert, tens = _pattern_cells([r for r in rows if r.get("orientation")] or rows)
+        near, where = _near_wall_cells([r for r in rows if r.get("orientation")] or rows)
+        L.append(f"| {k0:g} | {cells} | {np.mean([f for f, _ in fos]):.2f} | {fc} | {vert} | {tens} | "
+                 f"{near} ({where}) | {sum(r['wall_time_s'] for r in rows):.0f} |")
+    L.append("")
+    return L
+
+
+def write_doc(doc, table, strength, pictures, a, srm=None):
+    srm = srm or {}
     verdict, pairs = rises_with_k0(table)
-    runs = [r for rows in table.values() for r in rows] + [r for rows in strength.values() for r in rows]
+    runs = ([r for rows in table.values() for r in rows] + [r for rows in strength.values() for r in rows] +
+            [r for rows in srm.values() for r in rows])
     n = len(next(iter(table.values())))
     L = ["# Tunnel under constant stress: lifetime and crack pattern vs k0 (thesis Section 5.3)\n"]
     L.append(f"Regenerate with `python -m scenarios.tunnel_series --resolution {a.resolution} --seeds {a.seeds} "
@@ -145,9 +193,7 @@ def write_doc(doc, table, strength, pictures, a):
     L.append("## Lifetime vs k0 (mode `lifetime`)\n")
     L.append("Thesis (Sec. 5.3.2): \"the elapsed time for collapse or failure of the tunnel increases with "
              f"increasing lateral stress\" (no values printed). Here: **{verdict}**. Seed by seed (a censored "
-             "lifetime is a lower bound, so two censored runs are not ordered): " +
-             "; ".join(f"k0 {p['k0'][0]:g} -> {p['k0'][1]:g}: {p['rises']} rise, {p['falls']} fall, "
-                       f"{p['unresolved']} unresolved (sign test p = {p['sign_test_p']:.2g})" for p in pairs) +
+             "lifetime is a lower bound, so two censored runs are not ordered): " + _pairs_text(pairs) +
              ". Geometric means over the seeds (censored runs at their bound): " +
              ", ".join(f"k0 {k:g}: {geometric_mean([max(r['lifetime_s'], 1e-12) for r in rows]):.3g} s"
                        for k, rows in sorted(table.items())) + ".\n")
@@ -165,6 +211,8 @@ def write_doc(doc, table, strength, pictures, a):
                  f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
                  f"{sum(r['wall_time_s'] for r in rows):.0f} |")
     L.append("")
+    if srm:
+        L += srm_section(srm)
     if strength:
         L.append("## Time-independent test (mode `strength`)\n")
         L.append("The boundary stresses rise with k0 fixed until the opening collapses (the thesis compares its "
@@ -291,6 +339,7 @@ def main(argv=None):
     p.add_argument("--out", default="results/tunnel")
     p.add_argument("--doc", default="docs/tunnel.md")
     p.add_argument("--strength-seeds", type=int, default=1, help="seeds of the time-independent test (0: none)")
+    p.add_argument("--srm-seeds", type=int, default=0, help="seeds of the strength reduction test (0: none)")
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
     out = pathlib.Path(a.out)
@@ -299,6 +348,8 @@ def main(argv=None):
                      name=f"k0_{k0:g}_s{s}", **common) for k0 in K0 for s in range(a.seeds)]
     specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "strength"}, name=f"strength_k0_{k0:g}_s{s}",
                       **common) for k0 in K0 for s in range(a.strength_seeds)]
+    specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "srm"}, name=f"srm_k0_{k0:g}_s{s}", **common)
+              for k0 in K0 for s in range(a.srm_seeds)]
     rows = run_sweep(specs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
     bad = [r for r in rows if r["status"] == "failed"]
     if bad:
@@ -307,6 +358,7 @@ def main(argv=None):
                              if s.options.get("mode", "lifetime") == mode and s.options["k0"] == k0]
     table = {k0: pick("lifetime", k0) for k0 in K0}
     strength = {k0: pick("strength", k0) for k0 in K0 if a.strength_seeds}
+    srm = {k0: pick("srm", k0) for k0 in K0 if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
     pics = [("lifetime vs k0", plot_lifetimes(table, fig / "tunnel_lifetime_vs_k0.png"))]
@@ -314,13 +366,16 @@ def main(argv=None):
     folders = [(f"k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, creep") for k0 in (0.0, 1.0)]
     if a.strength_seeds:
         folders += [(f"strength_k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, time-independent") for k0 in (0.0, 1.0)]
+    if a.srm_seeds:
+        folders += [(f"srm_k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, strength reduction, smallest failed F")
+                    for k0 in (0.0, 1.0)]
     for name, label in folders:
         r = render.render_folder(out / name)
         dst = fig / f"tunnel_{name}_final.png"
-        shutil.copyfile(r["final"], dst)
+        shutil.copyfile(r.get("peak", r["final"]) if name.startswith("srm") else r["final"], dst)
         pics.append((f"{label}: final crack pattern", str(dst)))
     pics = [(t, str(pathlib.Path(p).resolve().relative_to(doc.parent.resolve()))) for t, p in pics]
-    print(f"wrote {write_doc(doc, table, strength, pics, a)}")
+    print(f"wrote {write_doc(doc, table, strength, pics, a, srm)}")
     return 0
 
 

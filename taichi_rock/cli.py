@@ -87,7 +87,9 @@ def cmd_run(args):
             print(f"{label}: {summary[k] * scale:.4g} {unit}")
     if "factor_of_safety" in summary:
         b = summary.get("fos_bracket") or [None, None]
-        if summary.get("fos_censored"):
+        if summary.get("failed_on_loading"):
+            print("factor_of_safety: < 1 (collapsed under the unreduced strengths)")
+        elif summary.get("fos_censored"):
             print(f"factor_of_safety: > {b[0]:.4g} (censored: stable up to the largest trial factor, srm_f_max)")
         else:
             print(f"factor_of_safety: {summary['factor_of_safety']:.4g} (stable {b[0]:.6g}, failed {b[1]:.6g})")
@@ -108,7 +110,7 @@ def cmd_render(args):
     header = (folder / "curves.csv").read_text().split("\n", 1)[0].split(",")
     if "time_s" in header:  # time-dependent run
         curves = [plots.creep_curves(folder)]
-    elif "trial_factor" in header:  # strength reduction (arch --srm)
+    elif "trial_factor" in header:  # strength reduction (arch, tunnel --srm)
         curves = [plots.srm_trials(folder)]
     else:
         curves = [plots.stress_strain(folder), plots.energies(folder)]
@@ -196,8 +198,8 @@ def main(argv=None):
     r.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR from its checkpoint")
     r.add_argument("--checkpoint-every", type=float, metavar="SECONDS", help="wall seconds between checkpoints")
     mode = r.add_mutually_exclusive_group()
-    mode.add_argument("--srm", action="store_true", help="arch: factor of safety by strength reduction (mode srm)")
-    mode.add_argument("--lifetime", action="store_true", help="arch: lifetime by subcritical crack growth "
+    mode.add_argument("--srm", action="store_true", help="arch, tunnel: factor of safety by strength reduction (mode srm)")
+    mode.add_argument("--lifetime", action="store_true", help="arch, tunnel: lifetime by subcritical crack growth "
                       "(mode lifetime)")
     r.set_defaults(func=cmd_run)
     rd = sub.add_parser("render", help="render crack patterns and plots of a results folder")

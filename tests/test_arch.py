@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from scenarios import get
-from scenarios.arch import Arch, arch_specimen, parametric_outline, read_outline_csv, strength_reduction
+from scenarios.arch import Arch, arch_specimen, parametric_outline, read_outline_csv
+from taichi_rock.srm import strength_reduction
 from scenarios.base import Progress
 from taichi_rock.cli import main as cli
 from taichi_rock.model import Model

@@ -179,3 +179,42 @@ def test_series_orders_censored_lifetimes_as_lower_bounds():
     verdict, pairs = rises_with_k0(six)
     assert verdict == "holds where resolved" and (pairs[1]["rises"], pairs[1]["falls"]) == (4, 2)
     assert abs(pairs[1]["sign_test_p"] - 22 / 64) < 1e-12
+
+
+def test_strength_reduction_k0_0_fails_in_tension_near_the_load_factor(tmp_path):
+    """Mode `srm` (J_T, J_C, tan(phi) / F at the held s0 = 60 MPa). At k0 = 0 the opening fails
+    by the crown and invert tension, which scales with J_T: the factor of safety should sit near
+    the strength mode's collapse load factor (coarse, seed 0: s0 = 78 MPa, 1.30 x s0; SRM
+    measured 1.33 at tolerance 0.05) and the pattern should be the same vertical tensile one."""
+    s = Tunnel(rock="kirchberg", resolution="coarse",
+               options={"k0": 0.0, "mode": "srm", "srm_tolerance": 0.1}).run(out=tmp_path, progress=False)
+    lo, hi = s["fos_bracket"]
+    print(f"\nFoS {s['factor_of_safety']:.3f} [{lo:.4g}, {hi:.4g}], {len(s['trials'])} trials, "
+          f"failed {s['failed_contacts']}")
+    assert not s["failed_on_loading"] and not s["fos_censored"] and hi - lo <= 0.1
+    assert 1.1 < lo < hi < 1.6
+    assert {t["trial_factor"]: t["failed"] for t in s["trials"]}[lo] is False
+    assert s["critical"]["trial_factor"] == hi and s["last_stable"]["trial_factor"] == lo
+    o = s["orientation"]
+    assert o["tension_length_fraction"] > 0.5
+    assert o["fraction_within_30deg_of_vertical"] > 0.45  # random orientations: about 1/3
+    assert o["near_wall_crown_fraction"] > 0.5 and o["near_wall_sidewall_fraction"] < 0.2
+    assert (tmp_path / "curves.csv").exists() and (tmp_path / "summary.json").exists()
+
+
+def test_reduce_strengths_divides_every_strength_and_restores(tmp_path):
+    from taichi_rock.srm import STRENGTH_FIELDS, base_strengths, reduce_strengths
+    sc = Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 0.0})
+    spec, tess, d2, hmin, c, a = sc.geometry()
+    from taichi_rock import geometry
+    from taichi_rock.model import Model
+    asm = geometry.assemble(spec, sc.rock, tess, 0, d2)
+    model = Model(asm, sc.loading(asm, c, 0.0), sc.settings)
+    base = base_strengths(model)
+    reduce_strengths(model, base, 4.0)
+    for k in STRENGTH_FIELDS:
+        assert np.array_equal(getattr(model, k).to_numpy(), base[k] / 4.0)
+    reduce_strengths(model, base, 1.0)
+    assert all(np.array_equal(getattr(model, k).to_numpy(), base[k]) for k in STRENGTH_FIELDS)
+    with pytest.raises(ValueError, match="factor"):
+        reduce_strengths(model, base, 0.0)

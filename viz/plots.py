@@ -88,8 +88,9 @@ def creep_curves(folder, png=None):
 
 
 def srm_trials(folder, png=None):
-    """Strength reduction (arch --srm): per trial factor F, the displacement beyond the
-    equilibrated state of the monitoring points and the contacts failed in the trial;
+    """Strength reduction (arch, tunnel --srm): per trial factor F, the displacement beyond the
+    equilibrated state of the monitoring points (tunnel: the wall displacement u_w) and the
+    contacts failed in the trial;
     stable trials as filled dots, failed ones as crosses, the bracket shaded."""
     folder = pathlib.Path(folder)
     c = read_curves(folder / "curves.csv")
@@ -97,7 +98,7 @@ def srm_trials(folder, png=None):
     F, bad = c["trial_factor"], c["failed"] > 0
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.6), dpi=150)
     nf = c["new_failed_tension"] + c["new_failed_shear"]
-    for a, y, lab in ((ax[0], c["monitor_increment_m"] * 1e3, "monitoring displacement in the trial (mm)"),
+    for a, y, lab in ((ax[0], c["monitor_increment_m"] * 1e3, "monitoring displacement beyond F = 1 (mm)"),
                       (ax[1], nf, "contacts failed in the trial")):
         a.plot(F[~bad], y[~bad], "ko", label="stable")
         a.plot(F[bad], y[bad], "rx", label="failed")

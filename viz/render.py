@@ -151,6 +151,7 @@ def render_folder(folder, by_mineral=None) -> dict:
             by_mineral = bool(names) and len(names) > 1
     out, times = {}, []
     arch = s.get("scenario") == "arch"  # no platens; snapshot values are F (srm) or time (lifetime)
+    srm = arch or s.get("mode") == "srm"  # snapshot values are trial factors F
     platens = s.get("scenario") not in ("arch", "tunnel")  # the tunnel is loaded by boundary pressures
     picks = {"final": snaps[-1]}
     peak = [s for s in snaps if s[1] == "peak"]
@@ -159,7 +160,7 @@ def render_folder(folder, by_mineral=None) -> dict:
     for key, (t, name, fz, fc) in picks.items():
         png = folder / "pictures" / f"crack_pattern_{key}.png"
         title = f"{folder.name}: {key}"
-        if arch:  # the SRM's "peak" is the trial at the smallest failed factor
+        if srm:  # the SRM's "peak" is the trial at the smallest failed factor
             title = f"{folder.name}: {name}" if key == "final" else f"{folder.name}: failure at F = {t:.4g}"
         times.append(crack_pattern(fz, fc, png, title=title, by_mineral=bool(by_mineral), mineral_names=names,
                                    platens=platens, window=(1400, 560) if arch else (900, 1100)))
@@ -169,7 +170,7 @@ def render_folder(folder, by_mineral=None) -> dict:
         png = folder / "pictures" / f"field_{q}.png"
         field(peak[0][2] if peak else fz_final, png, q, title=f"{folder.name}: {q} at the peak")
         out[f"field_{q}"] = str(png)
-    out["stages"] = stages(folder, folder / "pictures" / "stages.png", label=(lambda t, name: f"failure at F = {t:.4g}" if name == "peak" else name) if arch else None,
+    out["stages"] = stages(folder, folder / "pictures" / "stages.png", label=(lambda t, name: f"failure at F = {t:.4g}" if name == "peak" else name) if srm else None,
                            platens=platens)
     out["render_time_s"] = float(np.mean(times))
     return out
