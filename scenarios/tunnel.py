@@ -170,6 +170,12 @@ class Tunnel(Scenario):
                                  f"{o['width_m']:g}) m: the opening must fit inside the plate")
         if o["scheme"] not in ("error-controlled", "thesis"):
             raise ParameterError(f"option scheme = {o['scheme']!r}; valid: error-controlled, thesis")
+        if o["resume"] and o["mode"] != "lifetime":
+            raise ParameterError(f"option resume: only mode lifetime checkpoints (mode {o['mode']} restarts; "
+                                 "it takes about a minute at resolution coarse)")
+        if not o["srm_f_start"] <= o["srm_f_max"]:
+            raise ParameterError(f"option srm_f_start = {o['srm_f_start']:g} is outside its valid range (1, "
+                                 f"srm_f_max = {o['srm_f_max']:g}]")
 
     # ------------------------------------------------------------ set-up
     def geometry(self):

@@ -69,24 +69,25 @@ def factor_of_safety_of(run):
 
 def rises_with_k0(table, alpha=0.05, value=lifetime_of):
     """Per pair of consecutive k0 values, how many seeds rise / fall / are unresolved (both
-    censored) in ``value(run)`` (a (number, censored) pair; default the lifetime) and the sign
-    test's p-value of the rises. Verdict: 'does not hold' if more seeds fall than rise in some
-    pair (or none rises anywhere); 'holds' if every pair rises in more seeds than it falls with
-    p < ``alpha`` and none is unresolved; else 'holds where resolved' (no pair falls, but some
-    pair is a tie, not significant or has censored pairs)."""
+    censored) in ``value(run)`` (a (number, censored) pair; default the lifetime), the one-sided
+    sign tests of the rises (``sign_test_p``) and of the falls (``fall_p``), and the pair's
+    ``order``: 'rises' or 'falls' where that test gives p < ``alpha``, else 'tie'. Verdict:
+    'holds' if every pair rises and none has unresolved seeds; 'does not hold' if some pair
+    falls; else 'not resolved' (some pair is a tie or has censored seeds)."""
     ks = sorted(table)
     pairs = []
     for lo, hi in zip(ks, ks[1:]):
         res = [compare(value(a), value(b)) for a, b in zip(table[lo], table[hi])]
         c = {k: res.count(k) for k in ("rises", "falls", "unresolved")}
-        pairs.append({"k0": (lo, hi), **c, "sign_test_p": sign_test_p(c["rises"], c["falls"])})
-    rises = sum(p["rises"] for p in pairs)
-    if rises == 0 or any(p["falls"] > p["rises"] for p in pairs):
+        p_rise, p_fall = sign_test_p(c["rises"], c["falls"]), sign_test_p(c["falls"], c["rises"])
+        order = "rises" if p_rise < alpha else "falls" if p_fall < alpha else "tie"
+        pairs.append({"k0": (lo, hi), **c, "sign_test_p": p_rise, "fall_p": p_fall, "order": order})
+    if any(p["order"] == "falls" for p in pairs):
         verdict = "does not hold"
-    elif all(p["rises"] > p["falls"] and p["sign_test_p"] < alpha and not p["unresolved"] for p in pairs):
+    elif all(p["order"] == "rises" and not p["unresolved"] for p in pairs):
         verdict = "holds"
     else:
-        verdict = "holds where resolved"
+        verdict = "not resolved"
     return verdict, pairs
 
 
@@ -138,8 +139,9 @@ def plot_lifetimes(table, png):
 
 
 def _pairs_text(pairs):
-    return "; ".join(f"k0 {p['k0'][0]:g} -> {p['k0'][1]:g}: {p['rises']} rise, {p['falls']} fall, "
-                     f"{p['unresolved']} unresolved (sign test p = {p['sign_test_p']:.2g})" for p in pairs)
+    return "; ".join(f"k0 {p['k0'][0]:g} -> {p['k0'][1]:g}: **{p['order']}**, {p['rises']} rise, {p['falls']} "
+                     f"fall, {p['unresolved']} unresolved (one-sided sign test of the rises p = "
+                     f"{p['sign_test_p']:.2g}, of the falls p = {p['fall_p']:.2g})" for p in pairs)
 
 
 def srm_section(srm) -> list[str]:
@@ -192,7 +194,8 @@ def write_doc(doc, table, strength, pictures, a, srm=None):
              "(the same seed is the same grain structure at every k0).\n")
     L.append("## Lifetime vs k0 (mode `lifetime`)\n")
     L.append("Thesis (Sec. 5.3.2): \"the elapsed time for collapse or failure of the tunnel increases with "
-             f"increasing lateral stress\" (no values printed). Here: **{verdict}**. Seed by seed (a censored "
+             f"increasing lateral stress\" (no values printed). Here: **{verdict}** (a pair rises or falls where its "
+             "one-sided sign test over the seeds gives p < 0.05, else it is a tie). Seed by seed (a censored "
              "lifetime is a lower bound, so two censored runs are not ordered): " + _pairs_text(pairs) +
              ". Geometric means over the seeds (censored runs at their bound): " +
              ", ".join(f"k0 {k:g}: {geometric_mean([max(r['lifetime_s'], 1e-12) for r in rows]):.3g} s"

@@ -168,17 +168,20 @@ def test_series_orders_censored_lifetimes_as_lower_bounds():
     table = {0.0: [run(33.0, False), run(7e9, False)], 0.25: [run(1e16, True), run(1e16, True)],
              1.0: [run(1e16, True), run(1e16, True)]}
     verdict, pairs = rises_with_k0(table)
-    assert verdict == "holds where resolved" and pairs[0]["rises"] == 2 and pairs[1]["unresolved"] == 2
-    assert pairs[0]["sign_test_p"] == 0.25  # 2 of 2 seeds rise: (1/2)^2
-    table[1.0][0] = run(1.0, False)
-    assert rises_with_k0(table)[0] == "does not hold"
-    # six seeds each rising: 'holds' (p = 1/64); one pair with 4 rises and 2 falls is not significant
+    assert verdict == "not resolved" and pairs[0]["rises"] == 2 and pairs[1]["unresolved"] == 2
+    assert pairs[0]["sign_test_p"] == 0.25 and pairs[0]["order"] == "tie"  # 2 of 2 seeds rise: (1/2)^2
+    table[1.0][0] = run(1.0, False)  # one fall of one resolved seed: not evidence of a fall
+    assert rises_with_k0(table)[0] == "not resolved"
+    # six seeds each rising: 'holds' (p = 1/64); one pair with 4 rises and 2 falls is a tie
     six = {k: [run(10.0 ** (k * 10 + s), False) for s in range(6)] for k in (0.0, 0.5, 1.0)}
     assert rises_with_k0(six)[0] == "holds"
     six[1.0] = [run(10.0 ** (6 + s), False) for s in range(4)] + [run(1.0, False), run(1.0, False)]
     verdict, pairs = rises_with_k0(six)
-    assert verdict == "holds where resolved" and (pairs[1]["rises"], pairs[1]["falls"]) == (4, 2)
-    assert abs(pairs[1]["sign_test_p"] - 22 / 64) < 1e-12
+    assert verdict == "not resolved" and (pairs[1]["rises"], pairs[1]["falls"], pairs[1]["order"]) == (4, 2, "tie")
+    assert abs(pairs[1]["sign_test_p"] - 22 / 64) < 1e-12 and abs(pairs[1]["fall_p"] - 57 / 64) < 1e-12
+    six[1.0] = [run(1.0, False)] * 6  # every seed falls: p = 1/64
+    verdict, pairs = rises_with_k0(six)
+    assert verdict == "does not hold" and pairs[1]["order"] == "falls" and pairs[1]["fall_p"] == 1 / 64
 
 
 def test_strength_reduction_k0_0_fails_in_tension_near_the_load_factor(tmp_path):
@@ -218,3 +221,14 @@ def test_reduce_strengths_divides_every_strength_and_restores(tmp_path):
     assert all(np.array_equal(getattr(model, k).to_numpy(), base[k]) for k in STRENGTH_FIELDS)
     with pytest.raises(ValueError, match="factor"):
         reduce_strengths(model, base, 0.0)
+
+
+def test_srm_options_are_checked():
+    with pytest.raises(ParameterError, match="srm_f_start = 8 .*srm_f_max = 4"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "srm_f_start": 8, "srm_f_max": 4})
+    with pytest.raises(ParameterError, match="srm_tolerance"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "srm_tolerance": 0})
+    with pytest.raises(ParameterError, match="resume"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "resume": True})
+    with pytest.raises(ParameterError, match="mode"):
+        Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "collapse"})
