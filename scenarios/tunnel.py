@@ -232,6 +232,21 @@ class Tunnel(Scenario):
             res[f"kirsch_{where}_zones"] = n
         return res
 
+    def build_loaded_at_zero(self, prog):
+        """The breakable model at zero load and the elastic check of its unbreakable copy.
+        Returns (model, solver, assembly, u_wall, (wall grain edge, centre, radius), elastic)."""
+        spec, tess, d2, hmin, c, a = self.geometry()
+        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
+        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
+        solver = Solver(model)
+        self.model, self.solver, self.assembly = model, solver, asm
+        wall = asm.nodes_tagged("hole")
+
+        def u_wall():
+            return wall_rms(model.positions()[wall] - asm.node_ref[wall])
+
+        return model, solver, asm, u_wall, (hmin, c, a), self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+
     def ramp(self, model, solver, prog) -> dict:
         """Stage 2: boundary pressures up to s0, k0 s0 in ``load_increments`` steps, each relaxed."""
         o = self.opts
@@ -403,17 +418,7 @@ class Tunnel(Scenario):
         o = self.opts
         out = None if out is None else pathlib.Path(out)
         prog = Progress(progress)
-        spec, tess, d2, hmin, c, a = self.geometry()
-        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
-        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
-        solver = Solver(model)
-        self.model, self.solver, self.assembly = model, solver, asm
-        wall = asm.nodes_tagged("hole")
-
-        def u_wall():
-            return wall_rms(model.positions()[wall] - asm.node_ref[wall])
-
-        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+        model, solver, asm, u_wall, (hmin, c, a), elastic = self.build_loaded_at_zero(prog)
         self.start_captures()
         cols = ("s0_pa", "step", "wall_displacement_m", "failed_tension", "failed_shear", "unbalanced_ratio")
         rows = {k: [] for k in cols}
@@ -472,17 +477,7 @@ class Tunnel(Scenario):
         o = self.opts
         out = None if out is None else pathlib.Path(out)
         prog = Progress(progress)
-        spec, tess, d2, hmin, c, a = self.geometry()
-        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
-        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
-        solver = Solver(model)
-        self.model, self.solver, self.assembly = model, solver, asm
-        wall = asm.nodes_tagged("hole")
-
-        def u_wall():
-            return wall_rms(model.positions()[wall] - asm.node_ref[wall])
-
-        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+        model, solver, asm, u_wall, (hmin, c, a), elastic = self.build_loaded_at_zero(prog)
         ramp = self.ramp(model, solver, prog)
         limit = o["collapse_wall_fraction"] * a
         uw_eq = u_wall()

@@ -1,7 +1,7 @@
 """Tunnel (thesis Sec. 5.3) for k0 = 0, 0.25, 0.75, 1.0 over several seeds: lifetimes under the
 held boundary stresses, the crack pattern statistics, and pictures. Regenerate with
 
-    python -m scenarios.tunnel_series --out results/tunnel --doc docs/tunnel.md
+    python -m scenarios.tunnel_series --seeds 12 --srm-seeds 12 --out results/tunnel --doc docs/tunnel.md
 
 1. ``tunnel`` at ``--resolution`` (default coarse) for every k0 and seed, through the Dask
    sweep layer (finished runs in OUT are reused), time limit ``--t-max``.
@@ -180,7 +180,8 @@ def write_doc(doc, table, strength, pictures, a, srm=None):
     n = len(next(iter(table.values())))
     L = ["# Tunnel under constant stress: lifetime and crack pattern vs k0 (thesis Section 5.3)\n"]
     L.append(f"Regenerate with `python -m scenarios.tunnel_series --resolution {a.resolution} --seeds {a.seeds} "
-             f"--t-max {a.t_max:g} --out {a.out} --doc {a.doc}` ({len(runs)} runs; their own wall times add up to "
+             f"--t-max {a.t_max:g} --strength-seeds {a.strength_seeds} --srm-seeds {a.srm_seeds} --out {a.out} --doc "
+             f"{a.doc}` ({len(runs)} runs; their own wall times add up to "
              f"{sum(r['wall_time_s'] for r in runs):.0f} s on this 2-core machine, two Dask workers at once and "
              "other jobs beside them: upper bounds; finished runs in the output folder are reused). Scenario "
              "`tunnel` (`scenarios/tunnel.py`; its docstring states the geometry, the Kirsch check and the "
