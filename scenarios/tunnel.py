@@ -411,9 +411,12 @@ class Tunnel(Scenario):
         boundary stresses rise in steps of ``strength_increment`` x s0 (k0 fixed), each relaxed to
         equilibrium, until the opening collapses. Collapse: the relaxation does not settle within
         ``relax_steps`` + ``collapse_steps`` and the wall displacement u_w grew in that increment
-        by more than ``collapse_ratio`` x u_w before it, or u_w exceeds ``collapse_wall_fraction``
-        x the radius. The strength is the s0 of the collapsing increment, bracketed by the last
-        stable one; reaching ``max_load_factor`` x s0 first is censored."""
+        by more than ``collapse_ratio`` x u_w before it, or u_w exceeds its elastic part by more
+        than ``collapse_wall_fraction`` x the radius (elastic part: k x u_w after the first
+        increment, at the k-th; without it, the elastic u_w alone, ~13 um per 60 MPa at
+        ``coarse``, passes 5 % of the radius near s0 = 1.5 GPa). The strength is the s0 of the
+        collapsing increment, bracketed by the last stable one; reaching ``max_load_factor`` x s0
+        first is censored."""
         t_start = time.time()
         o = self.opts
         out = None if out is None else pathlib.Path(out)
@@ -424,14 +427,16 @@ class Tunnel(Scenario):
         rows = {k: [] for k in cols}
         ds, s_max = o["strength_increment"] * o["s0_pa"], o["max_load_factor"] * o["s0_pa"]
         limit = o["collapse_wall_fraction"] * a
-        stable, failed_at, k = 0.0, None, 0
+        stable, failed_at, k, uw_first = 0.0, None, 0, 0.0
         while (k + 1) * ds <= s_max * (1 + 1e-12):
             k += 1
             s = k * ds
             uw_before = u_wall()
             self.set_boundary_stress(model, s)
             solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
-            settled, uw = relax_or_run_away(solver, o, u_wall, u_wall(), limit)
+            uw_elastic = k * uw_first  # linear in the load; 0 in the first increment
+            settled, uw = relax_or_run_away(solver, o, u_wall, u_wall(), limit + uw_elastic)
+            uw_first = uw_first or uw
             fc = model.failed_counts()
             for key, v in zip(cols, (s, solver.steps, uw, fc["tension"], fc["shear"], solver.unbalanced_force_ratio())):
                 rows[key].append(v)
@@ -439,7 +444,8 @@ class Tunnel(Scenario):
                 self.capture(model, s, f"s0 {s / 1e6:.1f} MPa")
             prog.update(f"{self.name} k0 = {o['k0']:g}: s0 {s / 1e6:.1f} MPa  u_w {uw:.3e} m  failed "
                         f"{fc['tension'] + fc['shear']}/{model.C}", s / s_max)
-            if (not settled and uw - uw_before > o["collapse_ratio"] * max(uw_before, 1e-30)) or uw > limit:
+            if (not settled and uw - uw_before > o["collapse_ratio"] * max(uw_before, 1e-30)) or \
+                    uw - uw_elastic > limit:
                 failed_at = s
                 break
             stable = s
@@ -451,8 +457,8 @@ class Tunnel(Scenario):
                    "failure_stress_pa": failed_at, "strength_bracket_pa": [stable, failed_at],
                    "strength_censored": failed_at is None, **elastic,
                    "collapse_criterion": "relaxation unsettled after relax_steps + collapse_steps and u_w jump in "
-                                         "that increment > collapse_ratio x u_w before it, or u_w > "
-                                         "collapse_wall_fraction x radius",
+                                         "that increment > collapse_ratio x u_w before it, or u_w - k x u_w(first "
+                                         "increment) > collapse_wall_fraction x radius at the k-th increment",
                    "steps": solver.steps, "failed_contacts": model.failed_counts(), "n_contacts": model.C,
                    "orientation": self.failure_statistics(asm, model.contact_states(), c, a),
                    "wall_time_s": time.time() - t_start}

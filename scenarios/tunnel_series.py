@@ -117,23 +117,30 @@ def _near_wall_cells(rows):
     return m("near_wall_length_fraction"), f"{m('near_wall_sidewall_fraction')} / {m('near_wall_crown_fraction')}"
 
 
-def plot_lifetimes(table, png):
+def plot_vs_k0(table, png, value=lifetime_of, ylabel="lifetime (s)", log=True):
+    """Per seed ``value(run)`` vs k0 (censored runs as open triangles, lower bounds) and the
+    mean over seeds (geometric for a log axis)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from viz.plots import _save
     fig, ax = plt.subplots(figsize=(4.8, 3.6), dpi=150)
+    floor = 1e-12 if log else -np.inf
     for k0, rows in sorted(table.items()):
         for r in rows:
-            c = bool(r["censored"])
-            ax.semilogy([k0], [max(r["lifetime_s"], 1e-12)], "k^" if c else "ko", mfc="none" if c else "k", ms=5)
+            v, c = value(r)
+            ax.plot([k0], [max(v, floor)], "k^" if c else "ko", mfc="none" if c else "k", ms=5)
     ks = sorted(table)
-    ax.semilogy(ks, [geometric_mean([max(r["lifetime_s"], 1e-12) for r in table[k]]) for k in ks], "C0-",
-                label="geometric mean over seeds (censored at their bound)")
+    vals = [[max(value(r)[0], floor) for r in table[k]] for k in ks]
+    mean = geometric_mean if log else (lambda v: float(np.mean(v)))
+    ax.plot(ks, [mean(v) for v in vals], "C0-",
+            label=f"{'geometric ' if log else ''}mean over seeds (censored at their bound)")
+    if log:
+        ax.set_yscale("log")
     ax.plot([], [], "ko", label="one seed")
     ax.plot([], [], "k^", mfc="none", label="censored (lower bound)")
     ax.set_xlabel("k0 = horizontal / vertical boundary stress")
-    ax.set_ylabel("lifetime (s)")
+    ax.set_ylabel(ylabel)
     ax.legend(fontsize=7)
     return _save(fig, png)
 
@@ -253,19 +260,41 @@ NOTES = """## What the lifetimes mean
 - **Every run collapses once the time limit allows it (session 14), at k0 >= 0.25 after geologic
   times.** Pages before session 14 stopped the creep at 1e16 s, where every k0 >= 0.25 run was
   still standing after 1-14 creep steps, and read that as "no collapse". With the limit at 1e60 s
-  (now the default of `tunnel` and of this series) all 24 runs collapse (table above): the rise
-  of the lifetime with k0 holds in every seed from 0 to 0.25 and from 0.25 to 0.75, and from 0.75
-  to 1 it is a tie at this resolution (4 of 6 seeds rise; the geometric means differ by less than
-  the seed scatter). The crack pattern changes with k0 as the thesis describes: the tension share
-  of the failed length falls from 0.60 (k0 = 0) to 0.19 (k0 = 1), the share within 30 deg of
-  vertical from 0.58 to 0.33 (0.33 for all contacts: no preferred direction), and the share within
-  one radius of the wall rises from 0.40 to 0.80, spread round the opening (sidewalls 0.35,
-  crown and invert 0.30 of it at k0 = 1): shear cracks around the opening, the thesis's "approximate
-  circle" (picture below).
-- **At the thesis resolution the order is the same (session 14).** 1423 grains, 10,625 contacts,
+  (now the default of `tunnel` and of this series) all 48 runs collapse (table above).
+- **The lifetime rises with k0 up to 0.75, not beyond (session 15, 12 seeds).** From 0 to 0.25
+  and from 0.25 to 0.75 it rises in every one of 12 seeds (p = 0.00024 each). From 0.75 to 1 it
+  falls in 8 of 12 seeds (geometric means 9.8e25 -> 3.3e25 s; one-sided sign test of the falls
+  p = 0.19): a tie, leaning to a fall. With 6 seeds (session 14) the same pair was 4 rises and
+  2 falls. The thesis's monotone rise is therefore reproduced from 0 to 0.75 only.
+- **Strength reduction says the same, independently of the creep law (session 15).** The factor
+  of safety at the held s0 (table above) is 1.27, 3.30, 5.73 and 5.33 for k0 = 0, 0.25, 0.75, 1
+  (means over 12 seeds): it rises in 12 of 12 seeds from 0 to 0.25 and from 0.25 to 0.75, and
+  falls from 0.75 to 1 in 9 of 12 (p = 0.073; k0 = 1 / k0 = 0.75 = 0.93 on average). Seed by seed
+  the factor of safety predicts the creep lifetime: Spearman rank correlation of F with
+  log(lifetime) over the 12 seeds 0.61 (p = 0.035), 0.85 (p < 0.001) and 0.70 (p = 0.012) at
+  k0 = 0.25, 0.75 and 1 (0.12 at k0 = 0, where the lifetimes span 1e-2 to 5e13 s and the crown
+  cracks open on loading); over all 48 pairs 0.94. So a 40-70 s strength-reduction run ranks the
+  grain structures as the creep runs do, and where k0 = 1 lives less long than k0 = 0.75, it is
+  also less safe without any time. A Mohr-Coulomb continuum would not do this: its wall fails
+  first where the tangential stress is largest, (3 - k0) s0 = 135 MPa at the k0 = 0.75 sidewalls
+  against 2 s0 = 120 MPa all round at k0 = 1, so its factor of safety would rise from 0.75 to 1.
+  In this model the opening collapses when the damaged zone round it runs away, and at k0 = 1
+  that zone is a whole ring (near-wall failed length 0.33 / 0.33 at sidewalls / crown and invert)
+  with no less-loaded part left to carry the load round it; at k0 = 0.75 the crown and invert carry
+  1.25 s0. This is an interpretation, not isolated by a run.
+- **Strength reduction gives the time-independent patterns the thesis compares with (session
+  15).** At the smallest failed F: k0 = 0 fails by vertical tensile fractures from crown and invert
+  (tension share 0.52, 0.53 of the failed length within 30 deg of vertical, 0.46 of the near-wall
+  part at crown and invert), k0 = 1 by a ring of shear cracks round the opening (tension share 0.05,
+  0.34 within 30 deg of vertical, i.e. no preferred direction; 0.70 within one radius of the wall,
+  spread 0.33 / 0.33): the two patterns of Fig. 5.6 (right, after Zhu et al. 2005), pictures
+  below. At k0 = 0 the factor of safety (1.27) is near the load factor at which the strength mode
+  collapses the opening (78 MPa / 60 MPa = 1.30, seed 0; F = 1.33 for that seed): the crown
+  tension scales with J_T either way.
+- **At the thesis resolution the order is the same as at `coarse` (session 14).** 1423 grains, 10,625 contacts,
   seed 0 (`taichi-rock run tunnel --resolution thesis --set k0=K`, 361-400 s each with two runs
   side by side): lifetimes 4.7 s, 7.6e18 s, 2.4e22 s and 4.0e21 s for k0 = 0, 0.25, 0.75, 1,
-  rising up to 0.75 and falling from 0.75 to 1 (as in 2 of the 6 coarse seeds). The pattern moves
+  rising up to 0.75 and falling from 0.75 to 1 (as in 8 of the 12 coarse seeds). The pattern moves
   as at `coarse`: tension share of the failed length 0.58, 0.57, 0.49, 0.44; share within 30 deg
   of vertical 0.56, 0.49, 0.34, 0.32 (all contacts 0.35); share within one radius of the wall
   0.40, 0.81, 0.91, 0.99. At k0 = 1, 2,314 contacts fail (1,038 tension, 1,276 shear) in a ring
@@ -273,25 +302,31 @@ NOTES = """## What the lifetimes mean
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
   (Table 4.5, [creep.md](creep.md)).
-  At the k0 >= 0.25 walls it is extrapolated to 6e21-5e27 s, beyond the age of the universe
+  At the k0 >= 0.25 walls it is extrapolated to 5e21-5e27 s, beyond the age of the universe
   (4.4e17 s): the model says these openings do not creep to failure in any engineering time, and
-  the thesis's ordering survives as an ordering of those extrapolations (the thesis printed no
-  lifetimes). Uniaxial creep at the k0 = 1 wall's stress gives the same picture (sessions 10 and
+  the thesis's ordering survives, up to k0 = 0.75, as an ordering of those extrapolations (the
+  thesis printed no lifetimes). Uniaxial creep at the k0 = 1 wall's stress gives the same picture (sessions 10 and
   14): the wall carries about 2 s0 = 120 MPa, 0.6 of the model's UCS, and creep-UCS of the same
   model (coarse, seed 0, UCS 186.8 MPa) fails at 1.47e18 s at R = 0.55 and at 1.43e16 s at
   R = 0.62 (`taichi-rock run creep-ucs --rock kirchberg --resolution coarse --set load_ratio=R
   --set t_max_s=1e100`, 24-30 s each; session 10 stopped both at 1e16 s). The lab specimens ran
   out at 0.73-0.84 within 1-2 months (Table 4.5), consistent with either. The opening at k0 = 1
-  lives about 4e9 times longer (geometric mean) than a uniaxial specimen at its wall stress:
+  lives about 2e9 times longer (geometric mean over 12 seeds, against R = 0.62) than a uniaxial
+  specimen at its wall stress:
   that stress falls off within a radius of the wall, and the rock round it confines the damaged ring.
 
 ## What this does not show
 
-- **At `coarse`, confinement makes this model far too strong.** With k0 >= 0.25 the opening does
-  not collapse up to s0 = 300 MPa in the time-independent test, and at k0 = 0.75 and 1 almost no
-  contact fails there (the wall's tangential stress is then about 2 s0 = 600 MPa, three times the
-  UCS of the same model). So the time-independent test does not give the thesis's (Zhu et
-  al.'s) ring of shear cracks at k0 = 1; under creep the ring forms (above). The same
+- **At `coarse`, confinement makes this model far too strong when the load is raised.** With
+  k0 >= 0.25 the opening does not collapse up to s0 = 300 MPa in the mode `strength` test, and at
+  k0 = 0.75 and 1 almost no contact fails there (the wall's tangential stress is then about
+  2 s0 = 600 MPa, three times the UCS of the same model). Raised further (seed 0, `--set max_load_factor=30 --set
+  strength_increment=1`, 12-19 s each), none collapses up to s0 = 1.8 GPa: 376, 18 and 23 failed
+  contacts at k0 = 0.25, 0.75, 1 (session 15; the run-away test of mode `strength` now discounts
+  the elastic part of u_w, which alone passes 5 % of the radius near 1.5 GPa and had flagged
+  'collapses' at 1.1-1.5 GPa). So raising the load does not
+  give the thesis's (Zhu et al.'s) ring of shear cracks at k0 = 1; lowering the strengths does
+  (strength reduction, above), and so does creep. The same
   excess shows in the triaxial tests and falls with the grain size (Kirchberg II, s3 = 20 MPa,
   seed 0: 662 MPa at `coarse`, 471 MPa at 2 mm grains, 405 MPa at 1.24 mm; lab 389 MPa; README,
   Known limits). For the tunnel a 2 mm mesh is not enough: at 2 mm far-field
@@ -365,7 +400,10 @@ def main(argv=None):
     srm = {k0: pick("srm", k0) for k0 in K0 if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
-    pics = [("lifetime vs k0", plot_lifetimes(table, fig / "tunnel_lifetime_vs_k0.png"))]
+    pics = [("lifetime vs k0", plot_vs_k0(table, fig / "tunnel_lifetime_vs_k0.png"))]
+    if srm:
+        pics.append(("factor of safety (strength reduction at s0) vs k0",
+                     plot_vs_k0(srm, fig / "tunnel_fos_vs_k0.png", factor_of_safety_of, "factor of safety", log=False)))
     from viz import render
     folders = [(f"k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, creep") for k0 in (0.0, 1.0)]
     if a.strength_seeds:
