@@ -469,7 +469,6 @@ class Tunnel(Scenario):
             self.write(out, summary, rows)
         return summary
 
-
     def run_srm(self, out=None, progress=True):
         """Time-independent test at the held boundary stresses: strength reduction (as the arch,
         thesis Sec. 5.2.2). The ramped and equilibrated model is the F = 1 state; each trial

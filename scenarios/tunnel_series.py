@@ -299,6 +299,24 @@ NOTES = """## What the lifetimes mean
   of vertical 0.56, 0.49, 0.34, 0.32 (all contacts 0.35); share within one radius of the wall
   0.40, 0.81, 0.91, 0.99. At k0 = 1, 2,314 contacts fail (1,038 tension, 1,276 shear) in a ring
   round the opening, a quarter of them at the sidewalls and 37 % at crown and invert.
+- **At the thesis resolution, strength reduction and two more creep seeds (session 15).** 1423
+  grains, 10,625 contacts (`taichi-rock run tunnel --resolution thesis --srm --set k0=K --set
+  srm_tolerance=0.1`, 200-385 s each with two runs side by side; creep runs `taichi-rock run
+  tunnel --resolution thesis --seed S --set k0=K`, 172-515 s). Seed 0: factors of safety 1.09,
+  2.34, 3.59 and 3.41 for k0 = 0, 0.25, 0.75, 1: the shape of `coarse` (1.27, 3.30, 5.73, 5.33),
+  lower throughout, and the order of that seed's creep lifetimes. From 0.75 to 1 over seeds 0, 1,
+  2: factor of safety 3.59 -> 3.41, 3.91 -> 3.47, 4.59 -> 4.41 (falls in 3 of 3, ratios 0.89-0.96);
+  creep lifetime 2.4e22 -> 4.0e21, 6.6e21 -> 7.0e21, 1.5e24 -> 1.1e23 s (falls in 2 of 3). So the
+  finer model confirms the coarse finding: k0 = 1 is not safer than k0 = 0.75 in this model, with or
+  without time. Patterns at the smallest failed F, seed 0: k0 = 0 tension share 0.49 and 0.54 of
+  the failed length within 30 deg of vertical (all contacts 0.35); k0 = 1 tension share 0.16, 0.31
+  within 30 deg, 0.89 within one radius of the wall, 0.34 / 0.31 of it at sidewalls / crown and
+  invert: a ring of 3,510 failed contacts round the opening, the thesis's "approximate circle".
+
+  ![k0 = 1, seed 0, thesis resolution, strength reduction: failure at the smallest failed F](figures/tunnel_srm_thesis_k0_1_s0.png)
+
+  ![k0 = 0, seed 0, thesis resolution, strength reduction: failure at the smallest failed F](figures/tunnel_srm_thesis_k0_0_s0.png)
+
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
   (Table 4.5, [creep.md](creep.md)).
