@@ -232,3 +232,22 @@ def test_srm_options_are_checked():
         Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "resume": True})
     with pytest.raises(ParameterError, match="mode"):
         Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "collapse"})
+
+
+def test_series_orders_factors_of_safety_and_writes_their_table():
+    from scenarios.tunnel_series import factor_of_safety_of, rises_with_k0, srm_section
+    orient = {"fraction_within_30deg_of_vertical": 0.5, "tension_length_fraction": 0.4,
+              "near_wall_length_fraction": 0.6, "near_wall_sidewall_fraction": 0.3, "near_wall_crown_fraction": 0.4}
+
+    def run(F, censored=False, on_loading=False):
+        return {"factor_of_safety": None if on_loading else F, "fos_censored": censored,
+                "failed_on_loading": on_loading, "srm_tolerance": 0.05, "wall_time_s": 10.0,
+                "failed_contacts": {"tension": 3, "shear": 4}, "orientation": orient}
+
+    assert factor_of_safety_of(run(0, on_loading=True)) == (0.0, False)  # collapsed on loading: below 1
+    table = {0.0: [run(1.3), run(0, on_loading=True), run(1.2)], 1.0: [run(5.0), run(4.0), run(64.0, True)]}
+    verdict, pairs = rises_with_k0(table, value=factor_of_safety_of)
+    assert (pairs[0]["rises"], pairs[0]["falls"], pairs[0]["unresolved"]) == (3, 0, 0)
+    assert verdict == "not resolved" and pairs[0]["order"] == "tie"  # 3 of 3: p = 1/8
+    text = "\n".join(srm_section(table))
+    assert "| 0 | 1.3, < 1, 1.2 | 0.83 |" in text and "> 64" in text and "**not resolved**" in text
