@@ -312,7 +312,11 @@ add(S, "tunnel opening outside the plate (`hole_diameter_m = 0.06`, `width_m = 0
     r"option hole_diameter_m = 0\.06 m must lie in \(0, width_m = 0\.05\) m")
 add(S, "tunnel mode outside its choices (`mode = 'creep'`)",
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "creep"}),
-    r"option mode = 'creep' must be one of lifetime, strength")
+    r"option mode = 'creep' must be one of lifetime, strength, srm")
+add(S, "tunnel strength reduction starting above its largest factor (`srm_f_start = 8`, `srm_f_max = 4`)",
+    lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "srm_f_start": 8,
+                                                                     "srm_f_max": 4}),
+    r"option srm_f_start = 8 is outside its valid range \(1, srm_f_max = 4\]")
 add(S, "tunnel stress ratio `k0 = 1.5`",
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 1.5}),
     r"option k0 = 1\.5 is outside its valid range \[0, 1\]")
@@ -481,9 +485,9 @@ add(C, "`run ucs --set resume=true` (scenario without checkpoints)",
 add(C, "`run ucs --checkpoint-every 10`",
     lambda t: cli("run", "ucs", "--checkpoint-every", "10", "--out", out(t)),
     r"error: --checkpoint-every: scenario 'ucs' does not checkpoint")
-add(C, "`run tunnel --srm` (a scenario without strength reduction)",
-    lambda t: cli("run", "tunnel", "--srm", "--out", out(t)),
-    r"error: --srm: scenario 'tunnel' has no mode 'srm' \(valid for: arch\)")
+add(C, "`run brazilian --srm` (a scenario without strength reduction)",
+    lambda t: cli("run", "brazilian", "--srm", "--out", out(t)),
+    r"error: --srm: scenario 'brazilian' has no mode 'srm' \(valid for: arch, tunnel\)")
 add(C, "`run arch --lifetime --set mode=srm` (contradicting modes)",
     lambda t: cli("run", "arch", "--lifetime", "--set", "mode=srm", "--out", out(t)),
     r"error: --lifetime contradicts --set mode=srm")

@@ -216,7 +216,7 @@ def test_a0_longer_than_contacts():
 
 def test_cli_mode_flags(capsys):
     assert get("arch") is Arch
-    assert cli(["run", "tunnel", "--srm", "--out", "/nonexistent/never"]) == 2
-    assert "--srm: scenario 'tunnel' has no mode 'srm' (valid for: arch)" in capsys.readouterr().err
+    assert cli(["run", "brazilian", "--srm", "--out", "/nonexistent/never"]) == 2
+    assert "--srm: scenario 'brazilian' has no mode 'srm' (valid for: arch, tunnel)" in capsys.readouterr().err
     assert cli(["run", "arch", "--lifetime", "--set", "mode=srm", "--out", "/nonexistent/never"]) == 2
     assert "--lifetime contradicts --set mode=srm" in capsys.readouterr().err
