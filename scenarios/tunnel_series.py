@@ -266,6 +266,12 @@ NOTES = """## What the lifetimes mean
   falls in 8 of 12 seeds (geometric means 9.8e25 -> 3.3e25 s; one-sided sign test of the falls
   p = 0.19): a tie, leaning to a fall. With 6 seeds (session 14) the same pair was 4 rises and
   2 falls. The thesis's monotone rise is therefore reproduced from 0 to 0.75 only.
+- **The creep pattern changes with k0 as the thesis describes** (means over 12 seeds, table above):
+  the tension share of the failed length falls from 0.60 (k0 = 0) to 0.20 (k0 = 1), the share
+  within 30 deg of vertical from 0.58 to 0.34 (0.33 for all contacts: no preferred direction), and
+  the share within one radius of the wall rises from 0.39 to 0.81, spread round the opening at
+  k0 = 1 (sidewalls 0.34, crown and invert 0.32 of it): shear cracks around the opening, the
+  thesis's "approximate circle" (picture below).
 - **Strength reduction says the same, independently of the creep law (session 15).** The factor
   of safety at the held s0 (table above) is 1.27, 3.30, 5.73 and 5.33 for k0 = 0, 0.25, 0.75, 1
   (means over 12 seeds): it rises in 12 of 12 seeds from 0 to 0.25 and from 0.25 to 0.75, and
