@@ -439,11 +439,7 @@ class Arch(Scenario):
                    "wall_time_s": time.time() - self._t_start}
         self.trials = trials
         if out is not None:
-            for F, (failed, st) in sorted(caps.items()):
-                label = f"F = {F:.4g} {'failed' if failed else 'stable'}"
-                self._captures.append((F, label, st))
-                if F == hi:
-                    self._peak_capture = (F, "peak", st)
+            self.add_trial_captures(caps, hi)
             self.write_series(out, asm)
             self.write(out, summary, rows)
         return summary

@@ -161,6 +161,14 @@ class Scenario:
         if len(self._captures) > 2 * self._keep:
             self._captures = self._captures[::2]
 
+    def add_trial_captures(self, caps: dict, critical_factor):
+        """Strength reduction: add the states ``caps`` {F: (failed, state)} of the trials, in F
+        order; the trial at ``critical_factor`` (the smallest failed F) is also the "peak"."""
+        for F, (failed, st) in sorted(caps.items()):
+            self._captures.append((F, f"F = {F:.4g} {'failed' if failed else 'stable'}", st))
+            if F == critical_factor:
+                self._peak_capture = (F, "peak", st)
+
     def write_series(self, out, asm):
         """Snapshots (thinned samples, the peak and the final state) as VTU + PVD in ``out``."""
         caps = list(self._captures)

@@ -350,7 +350,7 @@ class Tunnel(Scenario):
                                             o["collapse_wall_fraction"] * a)
             jump = uw - state["last"]
             state["last"] = uw
-            return bool((not settled and jump > o["collapse_ratio"] * uw0) or uw > o["collapse_wall_fraction"] * a)
+            return wall_collapsed(o, settled, jump, uw0, uw, o["collapse_wall_fraction"] * a)
 
         ckpts = CreepCheckpoints(o, out, objects, rows, creep, self.name,
                                  lambda: {"uw0": uw0, "elastic": elastic, "ramp": ramp, "seed": self.seed})
@@ -444,8 +444,7 @@ class Tunnel(Scenario):
                 self.capture(model, s, f"s0 {s / 1e6:.1f} MPa")
             prog.update(f"{self.name} k0 = {o['k0']:g}: s0 {s / 1e6:.1f} MPa  u_w {uw:.3e} m  failed "
                         f"{fc['tension'] + fc['shear']}/{model.C}", s / s_max)
-            if (not settled and uw - uw_before > o["collapse_ratio"] * max(uw_before, 1e-30)) or \
-                    uw - uw_elastic > limit:
+            if wall_collapsed(o, settled, uw - uw_before, max(uw_before, 1e-30), uw - uw_elastic, limit):
                 failed_at = s
                 break
             stable = s
@@ -487,7 +486,7 @@ class Tunnel(Scenario):
         limit = o["collapse_wall_fraction"] * a
         uw_eq = u_wall()
         settled_eq, uw1 = relax_or_run_away(solver, o, u_wall, uw_eq, limit)
-        failed_on_loading = (not settled_eq and uw1 - uw_eq > o["collapse_ratio"] * uw_eq) or uw1 > limit
+        failed_on_loading = wall_collapsed(o, settled_eq, uw1 - uw_eq, uw_eq, uw1, limit)
         objects = {"model": model, "solver": solver}
         eq = checkpoint.snapshot(objects)
         base = base_strengths(model)
@@ -501,7 +500,7 @@ class Tunnel(Scenario):
             steps0 = solver.steps
             solver.relax(o["creep_equilibrium_ratio"], o["relax_steps"])
             settled, uw = relax_or_run_away(solver, o, u_wall, u_wall(), limit)
-            failed = bool((not settled and uw - uw_eq > o["collapse_ratio"] * uw_eq) or uw > limit)
+            failed = wall_collapsed(o, settled, uw - uw_eq, uw_eq, uw, limit)
             st = model.contact_states()
             new = (st != 0) & (state_eq == 0)
             trials.append({"trial_factor": F, "failed": failed, "settled": bool(settled),
@@ -551,13 +550,17 @@ class Tunnel(Scenario):
         if out is not None:
             checkpoint.restore(objects, eq)  # unreduced strengths: the F = 1 state
             self._captures.append((1.0, "F = 1 (equilibrium)", vtu.capture(model)))
-            for F, (failed, st) in sorted(caps.items()):
-                self._captures.append((F, f"F = {F:.4g} {'failed' if failed else 'stable'}", st))
-                if F == hi:
-                    self._peak_capture = (F, "peak", st)
+            self.add_trial_captures(caps, hi)
             self.write_series(out, asm)
             self.write(out, summary, rows)
         return summary
+
+
+def wall_collapsed(o, settled: bool, jump: float, ref: float, excess: float, limit: float) -> bool:
+    """The collapse criterion of every mode: the relaxation did not settle and the wall
+    displacement jumped by more than ``collapse_ratio`` x ``ref``, or its part ``excess`` beyond
+    what is not collapse exceeds ``limit`` (a run-away)."""
+    return bool((not settled and jump > o["collapse_ratio"] * ref) or excess > limit)
 
 
 def wall_rms(u) -> float:
