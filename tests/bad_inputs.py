@@ -474,6 +474,10 @@ add(C, "`gap diagnose --knob-bound tight` (argparse)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--knob-bound", "tight", "--out", out(t)),
     r"error: argument --knob-bound: invalid choice: 'tight' \(choose from '?design'?, '?wide'?\)")
+add(C, "`gap diagnose --emulator-sd some` (argparse)",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
+                  "--withhold", "test=ucs", "--emulator-sd", "some", "--out", out(t)),
+    r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?ignore'?\)")
 add(C, "`run ucs --arch tpu` (argparse)",
     lambda t: cli("run", "ucs", "--arch", "tpu", "--out", out(t)),
     r"error: argument --arch: invalid choice: 'tpu' \(choose from '?cpu'?, '?gpu'?\)")

@@ -193,7 +193,7 @@ def test_effect_degenerate_with_a_knob_is_not_claimed():
     assert res["baseline"]["factors"].keys() == {"creep_rate", "creep_sensitivity"}
     assert res["baseline"]["factors"]["creep_rate"] > 30  # the knob took it (x1000 hidden; lifetime sd 1 decade)
     env = next(c for c in res["ranking"] if c["effect"] == "environment")
-    assert env["chi2"] == pytest.approx(res["baseline"]["chi2"], abs=0.05)
+    assert env["deviance"] == pytest.approx(res["baseline"]["deviance"], abs=0.05)
     assert res["verdict"] == "no significant gap"
 
 
@@ -336,3 +336,49 @@ def test_creep_sensitivity_spans_a_narrow_hypercube_and_lifetimes_have_a_floor()
     assert simulated_value("lifetime", 1e-40) == LIFETIME_FLOOR_S == simulated_value("lifetime", None) == 1.0
     assert simulated_value("lifetime", 3.5e6) == 3.5e6
     assert np.isnan(simulated_value("peak_axial_stress", None)) and simulated_value("K_Ic", 1e6) == 1e6
+
+
+def test_emulator_variance_is_the_error_of_the_emulated_mean():
+    """``Emulator.var``: the regression's own error at the emulated point. Exact on a design of
+    10 baseline runs and 3 runs of one effect at strength 1: var(a) = s^2 / 10 at s = 0,
+    var(a + d) = s^2 / 3 at s = 1, and at s = 0.5 the two halves add (0.25 / 10 + 0.25 / 3) s^2.
+    A knob marked exact adds nothing away from the centre; another grows like a slope error."""
+    rng = np.random.default_rng(1)
+    groups = [-1] * 10 + [0] * 3
+    theta = np.column_stack([np.r_[np.linspace(-0.4, 0.4, 10), np.zeros(3)],
+                             np.r_[np.linspace(0.4, -0.4, 10) ** 2, np.zeros(3)]])
+    Y = rng.normal(size=(13, 2))
+    a, J, d, sd, dof, cov = diagnose.regress(Y, theta, groups, [("fx", 1.0)], ["p", "q"], cov=True)
+    em = diagnose.Emulator(["p", "q"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,), cov=cov, exact=[True, False])
+    X = np.column_stack([np.ones(13), theta, np.array(groups) == 0])
+    M = np.linalg.inv(X.T @ X)
+    for t, e, s, x in [((0, 0), None, 0.0, [1, 0, 0, 0]), ((0, 0), "fx", 1.0, [1, 0, 0, 1]),
+                       ((0, 0), "fx", 0.5, [1, 0, 0, 0.5]), ((2.0, 0.1), None, 0.0, [1, 0, 0.1, 0])]:
+        assert em.var(np.array(t, float), e, s) == pytest.approx(sd ** 2 * (np.array(x) @ M @ np.array(x)), rel=1e-9)
+    # without knobs the design's closed form
+    a, J, d, sd, dof, cov = diagnose.regress(Y, np.zeros((13, 0)), groups, [("fx", 1.0)], ["p", "q"], cov=True)
+    em = diagnose.Emulator(["p", "q"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,), cov=cov)
+    assert em.var([], None, 0.0) == pytest.approx(sd ** 2 / 10, rel=1e-9)
+    assert em.var([], "fx", 1.0) == pytest.approx(sd ** 2 / 3, rel=1e-9)
+    assert em.var([], "fx", 0.5) == pytest.approx(sd ** 2 * (0.25 / 10 + 0.25 / 3), rel=1e-9)
+    assert np.all(diagnose.Emulator(["p", "q"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,)).var([], "fx", 1) == 0)
+
+
+def test_with_the_emulator_variance_the_known_answer_scores_the_noise_floor():
+    """The mean of 3 synthetic specimens against an effect emulated from 3 realisations: with
+    the data's sd alone E[z^2] = 2 at the truth (both carry s^2 / 3); with the emulator's
+    variance added it is 1 (Monte Carlo over 4000 designs, the noise sd estimated each time)."""
+    rng = np.random.default_rng(2)
+    groups = [-1] * 27 + [0] * 3
+    z_ignore, z_include = [], []
+    for _ in range(4000):
+        Y = 0.2 * rng.normal(size=(30, 1)) + 0.3 * (np.array(groups) == 0)[:, None]
+        a, J, d, sd, _, cov = diagnose.regress(Y, np.zeros((30, 0)), groups, [("fx", 1.0)], ["p"], cov=True)
+        em = diagnose.Emulator(["p"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,), cov=cov)
+        lab = 0.3 + 0.2 * rng.normal(size=3).mean()
+        resid = float(em.ln([], "fx", 1.0)[0] - lab)
+        sd_data = float(sd[0]) / np.sqrt(3)
+        z_ignore.append(resid / sd_data)
+        z_include.append(resid / np.sqrt(sd_data ** 2 + float(em.var([], "fx", 1.0)[0])))
+    assert np.mean(np.square(z_ignore)) == pytest.approx(2.0, abs=0.15)
+    assert np.mean(np.square(z_include)) == pytest.approx(1.0, abs=0.08)

@@ -25,11 +25,18 @@ for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
   s in [0, 1]), several starts in s. Gap = RMS of z. A perfect model with the stated noise has E[z^2] = 1:
   that is the **noise floor** (1.0 in these units; in relative units it is RMS of the
   combined sd, reported beside it).
-* **Score**: AIC = chi^2_min + 2 k (k = knobs + 1 per effect) on the calibration rows, and
+* **Emulator uncertainty** (``emulator_sd="include"``, the default since session 17): the
+  emulated ln sim_i carries the error of the regression's coefficients, above all that of
+  D_e(s), measured on ``effect_seeds`` realisations; its variance (``Emulator.var``) is added
+  under z's root, and the fits minimise the deviance chi^2 + sum ln(sd_total,i^2 / sd_i^2), so
+  that a fit cannot lower z by moving where the emulator is less certain. Without it the
+  known answer of a twin experiment scored a gap near sqrt(2) (session 16: RMS 1.35 over the
+  12 effect trials) where a perfect diagnosis should score 1.
+* **Score**: AIC = deviance_min + 2 k (k = knobs + 1 per effect) on the calibration rows, and
   leave-one-out cross-validation (mean z^2 of each calibration row predicted by a fit
   without it) beside it. Ranking by AIC.
 * **Verdict**: the best real (non-placebo) effect is *significant* if the likelihood-ratio
-  test against the baseline (chi^2_base - chi^2_effect ~ chi^2(1)) gives p < ``alpha``
+  test against the baseline (deviance_base - deviance_effect ~ chi^2(1)) gives p < ``alpha``
   after a Bonferroni correction for the number of candidates. "explained": significant
   and better than the placebo by Delta AIC >= 2, with no other real effect within Delta
   AIC < 2 ("ambiguous" if there is one), and with it the calibration rows must be fitted
@@ -169,12 +176,14 @@ class Plan:
                 "fits_budget": self.fits}
 
 
-def regress(Y, theta, groups, group_names, observables, centre=None):
+def regress(Y, theta, groups, group_names, observables, centre=None, cov=False):
     """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
 
     ``Y`` (runs x rows) ln values, ``theta`` (runs x knobs), ``groups`` the group index of
     each run (-1: baseline). Returns a, J (rows x knobs), {name: d (rows)} and the residual sd
-    of ln y per row, pooled over the rows of one observable (``SD_FLOOR`` at least)."""
+    of ln y per row, pooled over the rows of one observable (``SD_FLOOR`` at least), and the
+    residual dof; with ``cov`` also (X^T X)^-1 per row (rows x p x p, p = 1 + knobs + groups),
+    which times sd^2 is the covariance of that row's coefficients."""
     Y, theta = np.asarray(Y, float), np.asarray(theta, float)
     n, k = theta.shape
     c = np.zeros(k) if centre is None else np.asarray(centre, float)
@@ -186,10 +195,12 @@ def regress(Y, theta, groups, group_names, observables, centre=None):
     ok = np.isfinite(Y)  # a failed design run (NaN) drops out of the rows it did not measure
     coef = np.zeros((X.shape[1], Y.shape[1]))
     var = np.zeros(Y.shape[1])
+    M = np.zeros((Y.shape[1], X.shape[1], X.shape[1]))
     dofs = []
     for j in range(Y.shape[1]):
         Xj, yj = X[ok[:, j]], Y[ok[:, j], j]
         coef[:, j] = np.linalg.lstsq(Xj, yj, rcond=None)[0]
+        M[j] = np.linalg.pinv(Xj.T @ Xj)
         dof_j = max(len(yj) - np.linalg.matrix_rank(Xj), 1)
         var[j] = float(np.sum((yj - Xj @ coef[:, j]) ** 2)) / dof_j
         dofs.append(dof_j)
@@ -200,20 +211,61 @@ def regress(Y, theta, groups, group_names, observables, centre=None):
         sel = obs == o
         sd[sel] = math.sqrt(float(np.mean(var[sel])))
     d = {name: coef[1 + k + j] for j, name in enumerate(group_names)}
-    return coef[0], coef[1:1 + k].T, d, np.maximum(sd, SD_FLOOR), dof
+    out = coef[0], coef[1:1 + k].T, d, np.maximum(sd, SD_FLOOR), dof
+    return (*out, M) if cov else out
 
 
 class Emulator:
-    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths):
+    """ln y(theta, e, s) = a + J (theta - centre) + D_e(s), and its own uncertainty.
+
+    ``cov`` (rows x p x p, p = 1 + knobs + candidates x strengths, from ``regress(cov=True)``;
+    None: no uncertainty) makes ``var`` the variance of the emulated ln y of each row, sd_sim^2
+    x^T (X^T X)^-1 x with x = (1, theta - centre, interpolation weights of D_e(s)): the error
+    of the regression's coefficients, mostly that of D_e, which rests on ``effect_seeds``
+    realisations (with 3 its variance is a third of one realisation's, as large as that of
+    the mean of three synthetic specimens). Knobs marked ``exact`` (``LINEAR_KNOBS``, which the
+    fits may take far outside the design) add no slope uncertainty: their extrapolation is
+    trusted, as the fits' bounds already trust it."""
+
+    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None):
         self.ids, self.ybar, self.sd_sim, self.J = list(ids), ybar, sd_sim, J
         self.deltas, self.strengths = deltas, (0.0, *strengths)
         self.centre = np.zeros(J.shape[1])  # log knob factors where J was taken (moved by recentre)
+        self.cov = None if cov is None else np.array(cov, float)
+        self.groups = [(e, s) for e in deltas for s in strengths]  # the column order of regress
+        self.exact = np.zeros(J.shape[1], bool) if exact is None else np.asarray(exact, bool)
 
-    def recentre(self, centre, y_centre, J):
+    def recentre(self, centre, y_centre, J, cov_base=None):
         """Gauss-Newton step of the emulator: a and J re-estimated around ``centre``; the
-        effect changes D_e stay those measured at the preset."""
+        effect changes D_e stay those measured at the preset. ``cov_base`` ((X^T X)^-1 of the
+        new regression, rows x (1 + knobs) x (1 + knobs)) replaces the knob block of ``cov``;
+        the new runs are independent of the old, so the cross terms with D_e are dropped."""
         self.centre, self.J = np.asarray(centre, float), J
         self.ybar = y_centre
+        if self.cov is not None and cov_base is not None:
+            nb = 1 + self.J.shape[1]
+            self.cov[:, :nb, :] = 0.0
+            self.cov[:, :, :nb] = 0.0
+            self.cov[:, :nb, :nb] = cov_base
+
+    def weights(self, effect, s):
+        """Interpolation weights of D_e(s) on the design strengths (the regression's group columns)."""
+        w = np.zeros(len(self.groups))
+        if effect is None or s <= 0:
+            return w
+        for j, st in enumerate(self.strengths[1:]):
+            unit = np.zeros(len(self.strengths))
+            unit[j + 1] = 1.0
+            w[self.groups.index((effect, st))] = float(np.interp(s, self.strengths, unit))
+        return w
+
+    def var(self, theta, effect=None, s=0.0):
+        """Variance of the emulated ln y per row (zeros without ``cov``)."""
+        if self.cov is None:
+            return np.zeros(len(self.ids))
+        dt = np.where(self.exact, 0.0, np.asarray(theta, float) - self.centre)
+        x = np.concatenate([[1.0], dt, self.weights(effect, s)])
+        return np.square(self.sd_sim) * np.einsum("i,rij,j->r", x, self.cov, x)
 
     def delta(self, effect, s):
         if effect is None or s <= 0:
@@ -258,8 +310,9 @@ class Fitter:
     design centre, the region its runs sampled (a linear emulator extrapolated far beyond its
     design is not evidence); None: the wide bounds ``BOUND`` / ``KNOB_BOUND`` around the preset."""
 
-    def __init__(self, em: Emulator, rows, sd_lab, knobs=(), trust=None):
+    def __init__(self, em: Emulator, rows, sd_lab, knobs=(), trust=None, emulator_sd=True):
         idx = {i: k for k, i in enumerate(em.ids)}
+        self.emulator_sd = bool(emulator_sd)
         self.bound = np.array([KNOB_BOUND.get(k, BOUND) for k in knobs]) if len(knobs) else BOUND * np.ones(
             em.J.shape[1])
         self.trust = None if trust is None else np.asarray(trust, float)
@@ -269,9 +322,32 @@ class Fitter:
         self.cens = np.array([bool(r["censored"]) for r in rows])
         self.sd, self.sd_run = combined_sd(rows, sd_lab, em.sd_sim[self.sel])
 
+    def sd_total(self, theta, effect=None, s=0.0):
+        """z's denominator: the data's sd and, with ``emulator_sd``, the emulator's own."""
+        if not self.emulator_sd:
+            return self.sd
+        return np.sqrt(np.square(self.sd) + self.em.var(theta, effect, s)[self.sel])
+
     def z(self, theta, effect=None, s=0.0, keep=None):
-        z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd, self.cens)
+        z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd_total(theta, effect, s), self.cens)
         return z if keep is None else z[keep]
+
+    def _log_var(self, theta, effect, s, keep=None):
+        """ln(sd_total^2 / sd^2) >= 0 per row: the Gaussian likelihood's normalising term
+        relative to the data-only sd (0 without ``emulator_sd``). A fit must not buy smaller
+        z's with a more uncertain emulation."""
+        lv = 2.0 * np.log(self.sd_total(theta, effect, s) / self.sd)
+        return lv if keep is None else lv[keep]
+
+    def _residuals(self, theta, effect, s, keep=None):
+        z = self.z(theta, effect, s, keep)
+        if not self.emulator_sd:
+            return z
+        return np.concatenate([z, np.sqrt(np.maximum(self._log_var(theta, effect, s, keep), 0.0))])
+
+    def deviance(self, theta, effect=None, s=0.0, keep=None):
+        """-2 ln likelihood up to a constant: chi^2 plus the normalising terms."""
+        return float(np.sum(np.square(self._residuals(theta, effect, s, keep))))
 
     def knob_bounds(self):
         """(lo, hi) of the log knob factors in a fit."""
@@ -293,17 +369,17 @@ class Fitter:
         for s0 in starts:
             if effect is None:
                 x0, lo, hi = np.clip(self.em.centre, klo, khi), klo, khi
-                res = optimize.least_squares(lambda x: self.z(x, keep=keep), x0, bounds=(lo, hi))
+                res = optimize.least_squares(lambda x: self._residuals(x, None, 0.0, keep), x0, bounds=(lo, hi))
                 theta, s = res.x, 0.0
             else:
                 x0 = np.append(np.clip(self.em.centre, klo, khi), s0)
                 lo, hi = np.append(klo, 0.0), np.append(khi, 1.0)
-                res = optimize.least_squares(lambda x: self.z(x[:nk], effect, x[nk], keep=keep), x0, bounds=(lo, hi),
-                                             diff_step=1e-4)
+                res = optimize.least_squares(lambda x: self._residuals(x[:nk], effect, x[nk], keep), x0,
+                                             bounds=(lo, hi), diff_step=1e-4)
                 theta, s = res.x[:nk], float(res.x[nk])
-            chi2 = float(np.sum(np.square(self.z(theta, effect, s, keep))))
-            if best is None or chi2 < best[2] - 1e-12:
-                best = (theta, s, chi2)
+            dev = self.deviance(theta, effect, s, keep)
+            if best is None or dev < best[3] - 1e-12:
+                best = (theta, s, float(np.sum(np.square(self.z(theta, effect, s, keep)))), dev)
         return best
 
     def loo(self, effect=None):
@@ -311,7 +387,7 @@ class Fitter:
         errs = []
         for i in range(n):
             keep = np.arange(n) != i
-            theta, s, _ = self.fit(effect, keep)
+            theta, s, _, _ = self.fit(effect, keep)
             errs.append(float(self.z(theta, effect, s)[i] ** 2))
         return float(np.mean(errs))
 
@@ -325,7 +401,7 @@ LINEAR_KNOBS = {"creep_rate"}
 
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
-             truth=None, knob_bound="design", progress=print):
+             truth=None, knob_bound="design", emulator_sd="include", progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
     ``truth`` (twin experiments only: the diagnosis itself never sees it): ``(effect, strength)``
@@ -337,9 +413,16 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     (``half_width`` x ``KNOB_SPAN`` around its centre, which each Gauss-Newton iteration moves to
     the emulator's unbounded optimum of the baseline and samples anew; ``LINEAR_KNOBS`` keep their
     wide range); "wide" allows the ``BOUND`` / ``KNOB_BOUND`` ranges around the preset (the
-    behaviour up to session 15)."""
+    behaviour up to session 15).
+
+    ``emulator_sd``: "include" (default) adds the emulator's own variance (``Emulator.var``) to
+    every z's denominator, with the likelihood's normalising term in the fits and the scores;
+    "ignore" standardises by the data's sd alone (the behaviour up to session 16)."""
     if knob_bound not in ("design", "wide"):
         raise ParameterError(f"--knob-bound {knob_bound!r}: valid: design, wide")
+    if emulator_sd not in ("include", "ignore"):
+        raise ParameterError(f"--emulator-sd {emulator_sd!r}: valid: include, ignore")
+    use_em_sd = emulator_sd == "include"
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
     knobs = list(knobs or default_knobs(cal_rows))
@@ -367,29 +450,29 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     Y = np.array([np.log([v[i] for i in ids]) for v in vals])
     theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
     gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
-    ybar, J, d, sd_sim, reg_dof = regress(Y, theta, gidx, groups, obs_names)
+    ybar, J, d, sd_sim, reg_dof, cov = regress(Y, theta, gidx, groups, obs_names, cov=True)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
-    em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths)
+    em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs])
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
     trust = (np.array([np.inf if k in LINEAR_KNOBS else TRUST_SCALE * half_width * KNOB_SPAN.get(k, 1.0)
                        for k in knobs]) if knob_bound == "design" else None)
-    fit = Fitter(em, cal_rows, sd_lab_cal, knobs, trust=trust)
+    fit = Fitter(em, cal_rows, sd_lab_cal, knobs, trust=trust, emulator_sd=use_em_sd)
     n, kb = len(cal_rows), len(knobs)
     # where the gap lies: at the preset and after calibrating the baseline
     z_preset = fit.z(np.zeros(kb))  # (before any recentring: the regression centred at the preset)
-    th_b, _, chi2_b = fit.fit()
+    th_b, _, chi2_b, dev_b = fit.fit()
     # Gauss-Newton: each iteration samples a new hypercube where the linear emulator puts the
     # baseline's optimum (the unbounded step, so a far optimum is reached in one or two
     # iterations); the fits themselves stay inside the latest design (knob_bound "design")
-    step = Fitter(em, cal_rows, sd_lab_cal, knobs) if knob_bound == "design" else fit
+    step = Fitter(em, cal_rows, sd_lab_cal, knobs, emulator_sd=use_em_sd) if knob_bound == "design" else fit
     for it in range(plan.iterations):
         c = np.array(step.fit()[0], float)
         cube = plan.hypercube(half_width, c, batch=it + 1)
         pts_c = [point(factors=_factors(knobs, t), seed=plan.lhs_seed(it + 1, i)) for i, t in enumerate(cube)]
         yc = np.array([np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows, allow_failed=True)])
-        a_c, J_c, _, _, _ = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c)
-        em.recentre(c, a_c, J_c)
-        th_b, _, chi2_b = fit.fit()
+        a_c, J_c, _, _, _, cov_c = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c, cov=True)
+        em.recentre(c, a_c, J_c, cov_base=cov_c)
+        th_b, _, chi2_b, dev_b = fit.fit()
         progress(f"  iteration {it + 1}: baseline chi2 {chi2_b:.2f} at factors "
                  f"{ {k: round(v, 3) for k, v in _factors(knobs, th_b).items()} }")
     z_base = fit.z(th_b)
@@ -400,11 +483,11 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     # candidates
     cand = []
     for e in candidates:
-        th, s, chi2 = fit.fit(e)
-        cand.append({"effect": e, "strength": s, "theta": th, "chi2": chi2, "aic": chi2 + 2 * (kb + 1),
+        th, s, chi2, dev = fit.fit(e)
+        cand.append({"effect": e, "strength": s, "theta": th, "chi2": chi2, "deviance": dev, "aic": dev + 2 * (kb + 1),
                      "cv": fit.loo(e) if n > kb + 2 else None})
     cand.sort(key=lambda c: c["aic"])
-    base_aic = chi2_b + 2 * kb
+    base_aic = dev_b + 2 * kb
     base_cv = fit.loo() if n > kb + 1 else None
     best = cand[0]
     placebo = next((c for c in cand if c["effect"] == "placebo"), None)
@@ -412,7 +495,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     # likelihood-ratio test of the best real effect against the baseline (1 extra parameter),
     # Bonferroni-corrected for the number of candidates tried
     r1 = real[0] if real else None
-    p_effect = float(stats.chi2.sf(max(chi2_b - r1["chi2"], 0.0), 1)) * len(candidates) if r1 else 1.0
+    p_effect = float(stats.chi2.sf(max(dev_b - r1["deviance"], 0.0), 1)) * len(candidates) if r1 else 1.0
     beats_placebo = r1 is not None and (placebo is None or r1["aic"] <= placebo["aic"] - 2)
     # goodness of fit with the best real effect: an explanation must leave the calibration rows
     # within their noise (chi^2 on n - knobs - 1 dof); one that only narrows a gap is not one
@@ -450,11 +533,16 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         lab = np.log([r["value"] for r in wrows])
         cens = np.array([bool(r["censored"]) for r in wrows])
         sd, sd_run = combined_sd(wrows, [sigma_ln(r) for r in wrows], sd_sim[widx])
-        out = {"baseline": z_scores(em.ln(th_b)[widx], lab, sd, cens)}
+
+        def z_at(theta_, effect=None, s=0.0):
+            sd_t = np.sqrt(np.square(sd) + em.var(theta_, effect, s)[widx]) if use_em_sd else sd
+            return z_scores(em.ln(theta_, effect, s)[widx], lab, sd_t, cens)
+
+        out = {"baseline": z_at(th_b)}
         for c in cand:
-            out[c["effect"]] = z_scores(em.ln(c["theta"], c["effect"], c["strength"])[widx], lab, sd, cens)
+            out[c["effect"]] = z_at(c["theta"], c["effect"], c["strength"])
         if known_truth:
-            out[TRUTH] = z_scores(em.ln(np.zeros(kb), *truth)[widx], lab, sd, cens)
+            out[TRUTH] = z_at(np.zeros(kb), *truth)
         ver = {lab_: [z_scores(y[widx], lab, sd_run, cens) for y in ys] for lab_, ys in verified.items()}
         return out, ver, [r["value"] for r in wrows], [sigma_ln(r) for r in wrows]
 
@@ -490,14 +578,14 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "verdict": verdict,
         "gap_kind": kind,
         "ranking": [{"effect": c["effect"], "score": c["aic"], "delta_aic_vs_baseline": c["aic"] - base_aic,
-                     "chi2": c["chi2"], "cv_mean_z2": c["cv"], "strength": c["strength"],
+                     "chi2": c["chi2"], "deviance": c["deviance"], "cv_mean_z2": c["cv"], "strength": c["strength"],
                      "factors": _factors(knobs, c["theta"]), "withheld_gap": rms(wz[c["effect"]]),
                      "knobs_at_bound": [k for k, b in zip(knobs, fit.at_bound(c["theta"])) if b]} for c in cand],
         "best_effect_p_value": min(p_effect, 1.0), "best_effect_fit_p_value": p_fit,
-        "baseline": {"aic": base_aic, "chi2": chi2_b, "dof": dof, "p_value": p_base, "cv_mean_z2": base_cv,
+        "baseline": {"aic": base_aic, "chi2": chi2_b, "deviance": dev_b, "dof": dof, "p_value": p_base, "cv_mean_z2": base_cv,
                      "factors": _factors(knobs, th_b), "preset_p_value": preset_p,
                      "knobs_at_bound": [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]},
-        "knob_bound": knob_bound,
+        "knob_bound": knob_bound, "emulator_sd": emulator_sd,
         "gap_before": gap_before, "gap_after": gap_after, "withheld_shrinkage": shrink,
         "noise_floor": {"rms_z": 1.0, "relative_rms": rel_noise,
                         "sim_sd_ln": dict(zip(ids, map(float, sd_sim))),

@@ -87,15 +87,19 @@ def markdown(r: dict, figs=()) -> str:
           f"({'real runs' if 'verified' in ga else 'emulated'}). Emulator check (RMS error of ln y at the refitted "
           f"points, real vs emulated): {r['emulator_check'] or 'not run (no verification runs)'}.", ""]
     L += ["## Which effect", "",
-          "Every candidate refitted with the knobs on the calibration rows only. Score: AIC = chi^2 + 2k (lower is "
-          "better); CV: mean z^2 of leave-one-out predictions of the calibration rows. Withheld gap: the refitted "
+          "Every candidate refitted with the knobs on the calibration rows only. Score: AIC = deviance + 2k (lower "
+          "is better; deviance = chi^2 + sum ln(sd_total^2 / sd^2), where sd_total adds the emulator's own variance "
+          "to the data's sd" + (", as every z here does" if r.get("emulator_sd", "include") == "include" else
+                                ": here left out, `--emulator-sd ignore`, so deviance = chi^2") +
+          "); CV: mean z^2 of leave-one-out predictions of the calibration rows. Withheld gap: the refitted "
           "candidate on the withheld rows (emulated), for every candidate, not only the winner.", "",
-          "| rank | effect | Delta AIC vs baseline | chi^2 | CV | strength | withheld gap |", "|---|---|---|---|---|---|---|",
-          f"| - | baseline | 0 | {_f(r['baseline']['chi2'])} | {_f(r['baseline']['cv_mean_z2'])} | - | "
-          f"{_f(gb['withheld'])} |"]
+          "| rank | effect | Delta AIC vs baseline | chi^2 | deviance | CV | strength | withheld gap |",
+          "|---|---|---|---|---|---|---|---|",
+          f"| - | baseline | 0 | {_f(r['baseline']['chi2'])} | {_f(r['baseline'].get('deviance'))} | "
+          f"{_f(r['baseline']['cv_mean_z2'])} | - | {_f(gb['withheld'])} |"]
     for k, c in enumerate(r["ranking"], 1):
-        L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {_f(c['chi2'])} | {_f(c['cv_mean_z2'])} | "
-                 f"{c['strength']:.2f} | {_f(c['withheld_gap'])} |")
+        L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {_f(c['chi2'])} | {_f(c.get('deviance'))} | "
+                 f"{_f(c['cv_mean_z2'])} | {c['strength']:.2f} | {_f(c['withheld_gap'])} |")
     L += ["", "## Where it lies", "",
           "Standardised residuals z per row (positive: the simulation is above the lab):", "",
           "| row | lab | z at preset | z calibrated baseline | z with the chosen effect |", "|---|---|---|---|---|"]

@@ -39,7 +39,8 @@ def _kind(name):
 
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
-        lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", progress=print) -> list:
+        lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
+        progress=print) -> list:
     t0 = time.time()
     trials = [t for t in TRIALS if only is None or t[0] in only]
     cond_rows = synth.parse_tests(tests)
@@ -63,7 +64,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
                        effect_seeds=effect_seeds, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
-                       progress=lambda m: None)
+                       emulator_sd=emulator_sd, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
