@@ -382,3 +382,17 @@ def test_with_the_emulator_variance_the_known_answer_scores_the_noise_floor():
         z_include.append(resid / np.sqrt(sd_data ** 2 + float(em.var([], "fx", 1.0)[0])))
     assert np.mean(np.square(z_ignore)) == pytest.approx(2.0, abs=0.15)
     assert np.mean(np.square(z_include)) == pytest.approx(1.0, abs=0.08)
+
+
+def test_twin_summary_scores_the_known_answer_over_effect_trials_and_controls():
+    from taichi_rock.gap import twins
+    rows = [{"kind": "effect", "ranked_first": True, "right_effect_shrinkage": 0.8, "right_effect_withheld_gap": 1.0,
+             "shrink_attainable": True, "truth_calibration_gap": 1.0, "verdict": "explained"},
+            {"kind": "effect", "ranked_first": False, "right_effect_shrinkage": 0.1, "right_effect_withheld_gap": 2.0,
+             "shrink_attainable": False, "truth_calibration_gap": 7 ** 0.5, "verdict": "unexplained"},
+            {"kind": "control", "truth_calibration_gap": 0.5, "verdict": "no significant gap"},
+            {"kind": "unlisted", "truth_calibration_gap": None, "verdict": "unexplained"}]
+    s = twins.summary(rows)
+    assert s["truth_calibration_rms"] == pytest.approx({"effects": 2.0, "controls": 0.5})
+    assert (s["ranked_first"], s["shrink_criterion_met"], s["shrink_attainable"], s["controls_no_gap"]) == (1, 1, 1, 1)
+    assert twins.summary([])["truth_calibration_rms"] == {"effects": None, "controls": None}
