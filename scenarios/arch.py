@@ -8,8 +8,11 @@ is not in the text). The default outline is parametric, in metres, x along the g
   ``[span_m - foot_width_m, span_m]``; their outer faces are vertical, ``end_height_m`` high;
 * the **extrados** (upper surface) is the parabola from (0, end_height_m) through the crown
   top (span_m / 2, height_m) to (span_m, end_height_m);
-* the **intrados** (underside) is the parabola from (foot_width_m, 0) through
-  (span_m / 2, height_m - crown_thickness_m) to (span_m - foot_width_m, 0).
+* the **intrados** (underside) is the parabola from (foot_width_m, spring_height_m) through
+  (span_m / 2, height_m - crown_thickness_m) to (span_m - foot_width_m, spring_height_m); with
+  ``spring_height_m`` > 0 the feet's inner faces rise vertically from the ground to that
+  springing height, so the arch is a flatter ribbon on two abutments that carries more of its
+  weight in bending (default 0: the intrados meets the ground, a near-funicular arch).
 
 ``outline_csv`` replaces it by a user outline: a CSV of x,y points in m (one vertex a line,
 an optional header line, the closing point may be repeated); it must be a simple polygon
@@ -95,19 +98,29 @@ ARCH_RESOLUTIONS = {"thesis": (1.5, 0.465), "coarse": (3.0, None), "fine": (0.75
 
 
 # ------------------------------------------------------------------ outline
-def parametric_outline(span_m, height_m, crown_thickness_m, foot_width_m, end_height_m, segment_m):
+def parametric_outline(span_m, height_m, crown_thickness_m, foot_width_m, end_height_m, segment_m,
+                       spring_height_m=0.0):
     """CCW vertices (n, 2) of the default arch outline (module docstring), curves sampled at
     about ``segment_m``."""
-    L, H, t, w, he = span_m, height_m, crown_thickness_m, foot_width_m, end_height_m
+    L, H, t, w, he, hs = span_m, height_m, crown_thickness_m, foot_width_m, end_height_m, spring_height_m
     half = 0.5 * L
     n_e = max(16, int(math.ceil(L / segment_m)))
     n_i = max(8, int(math.ceil((L - 2 * w) / segment_m)))
     xe = np.linspace(L, 0.0, n_e + 1)  # extrados right to left (CCW after the ground)
     ye = H - (H - he) * ((xe - half) / half) ** 2
     xi = np.linspace(w, L - w, n_i + 1)  # intrados left to right, seen from below
-    yi = (H - t) * (1.0 - ((xi - half) / (half - w)) ** 2)
-    # ground faces (0, 0)-(w, 0) and (L - w, 0)-(L, 0); the intrados starts and ends on them
-    return np.vstack([[(0.0, 0.0)], np.column_stack([xi, yi]), [(L, 0.0)], np.column_stack([xe, ye])])
+    yi = hs + (H - t - hs) * (1.0 - ((xi - half) / (half - w)) ** 2)
+    # ground faces (0, 0)-(w, 0) and (L - w, 0)-(L, 0); the intrados starts and ends on them,
+    # or, above the ground, on the feet's vertical inner faces
+    face_l, face_r = ([(w, 0.0)], [(L - w, 0.0)]) if hs > 0 else (np.empty((0, 2)), np.empty((0, 2)))
+    return np.vstack([[(0.0, 0.0)], face_l, np.column_stack([xi, yi]), face_r, [(L, 0.0)],
+                      np.column_stack([xe, ye])])
+
+
+def extrados_height(span_m, height_m, end_height_m, x):
+    """Height of the parametric extrados at x (module docstring)."""
+    half = 0.5 * span_m
+    return height_m - (height_m - end_height_m) * ((x - half) / half) ** 2
 
 
 def read_outline_csv(path) -> np.ndarray:
@@ -201,6 +214,9 @@ class Arch(Scenario):
                                lo_open=True, unit="m"),
         "end_height_m": Option(14.0, "height of the feet's vertical outer faces, <= height_m", 0, None,
                                lo_open=True, unit="m"),
+        "spring_height_m": Option(0.0, "height where the intrados meets the feet's vertical inner faces, "
+                                       "< height_m - crown_thickness_m and below the extrados there (0: on "
+                                       "the ground)", 0, None, unit="m"),
         "outline_csv": Option("", "CSV of x,y outline points in m replacing the parametric shape"),
         "gravity_m_s2": Option(9.81, "gravitational acceleration, downwards", 0, None, lo_open=True, unit="m/s^2"),
         "gravity_increments": Option(1, "gravity ramp: increments, equilibrium after each", 1, None),
@@ -264,6 +280,11 @@ class Arch(Scenario):
             _below("crown_thickness_m", o["crown_thickness_m"], "height_m", o["height_m"])
             _below("foot_width_m", o["foot_width_m"], "span_m / 2", 0.5 * o["span_m"])
             _below("end_height_m", o["end_height_m"], "height_m", o["height_m"], closed=True)
+            hs = o["spring_height_m"]
+            if hs > 0:
+                _below("spring_height_m", hs, "height_m - crown_thickness_m", o["height_m"] - o["crown_thickness_m"])
+                y_face = extrados_height(o["span_m"], o["height_m"], o["end_height_m"], o["foot_width_m"])
+                _below("spring_height_m", hs, "extrados height above the feet's inner faces", y_face)
         self.specimen = self.outline()  # validate the outline now, before anything is written
 
     def grain_sizes(self):
@@ -284,9 +305,9 @@ class Arch(Scenario):
         d1, d2 = self.grain_sizes()
         seg = 0.5 * (d2 or d1)
         pts = parametric_outline(o["span_m"], o["height_m"], o["crown_thickness_m"], o["foot_width_m"],
-                                 o["end_height_m"], seg)
+                                 o["end_height_m"], seg, o["spring_height_m"])
         # the intrados stays below the extrados for any valid options (it is the steeper parabola)
-        return arch_specimen(pts, "span_m/height_m/crown_thickness_m/foot_width_m/end_height_m")
+        return arch_specimen(pts, "span_m/height_m/crown_thickness_m/foot_width_m/end_height_m/spring_height_m")
 
     def build(self):
         d1, d2 = self.grain_sizes()

@@ -332,6 +332,9 @@ add(S, "arch higher than long (`height_m = 200`, `span_m = 132`)",
 add(S, "arch crown thicker than the arch is high (`crown_thickness_m = 30`)",
     lambda t: Arch(options={"crown_thickness_m": 30}),
     r"option crown_thickness_m = 30 m is outside its valid range \(0, height_m = 28\) m")
+add(S, "arch springing above the intrados' crown (`spring_height_m = 23`)",
+    lambda t: Arch(options={"spring_height_m": 23}),
+    r"option spring_height_m = 23 m is outside its valid range \(0, height_m - crown_thickness_m = 22\) m")
 add(S, "arch average initial microcrack `a0_mean_m = 0`",
     lambda t: Arch(options={"mode": "lifetime", "a0_mean_m": 0}),
     r"option a0_mean_m = 0 m is outside its valid range \(0, inf\) m")

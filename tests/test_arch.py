@@ -41,6 +41,24 @@ def test_parametric_outline_dimensions():
     assert crown.length == pytest.approx(6.0, rel=1e-6)
 
 
+def test_spring_height_raises_the_intrados_onto_vertical_inner_faces():
+    import shapely.geometry as sg
+    L, H, t, w, he, hs = 132.0, 28.0, 6.0, 20.0, 20.0, 16.0
+    spec = arch_specimen(parametric_outline(L, H, t, w, he, 0.5, hs))
+    assert spec.polygon.is_valid and spec.polygon.bounds == pytest.approx((0.0, 0.0, L, H), abs=1e-9)
+    assert spec.size["support_length_m"] == pytest.approx(2 * w)  # the feet still stand on the ground
+    # the crown keeps its thickness; the opening under it now starts at the springing height
+    assert spec.polygon.intersection(sg.LineString([(66.0, -1), (66.0, 30)])).length == pytest.approx(t, rel=1e-6)
+    # the foot's inner face is vertical from the ground to the springing: rock on its outer side,
+    # opening on its inner side, at every height below the springing
+    for y in (0.5, 0.5 * hs, hs - 0.5):
+        assert spec.polygon.contains(sg.Point(w - 0.25, y)) and not spec.polygon.contains(sg.Point(w + 0.25, y))
+    assert sg.LineString([(w + 0.5, -1), (w + 0.5, 30)]).intersection(spec.polygon).bounds[1] > hs
+    # the opening grows by the integral of hs u^2 over the clear span: (L - 2 w) hs / 3
+    base = arch_specimen(parametric_outline(L, H, t, w, he, 0.5))
+    assert base.area - spec.area == pytest.approx((L - 2 * w) * hs / 3, rel=1e-3)
+
+
 def test_outline_csv_roundtrip(tmp_path):
     rows = [(0, 0), (10, 0), (10, 2), (6, 2), (6, 1), (4, 1), (4, 2), (0, 2)]
     pts = read_outline_csv(write_csv(tmp_path, rows + [rows[0]]))  # closing point repeated
@@ -199,6 +217,9 @@ def test_lifetime_stop_and_resume_is_bit_for_bit(tmp_path):
     ({"srm_f_start": 100}, r"option srm_f_start"),
     ({"resume": True}, r"option resume: only mode lifetime checkpoints"),
     ({"end_height_m": 29}, r"option end_height_m = 29 m is outside its valid range \(0, height_m = 28\] m"),
+    ({"spring_height_m": 23}, r"option spring_height_m = 23 m is outside its valid range \(0, height_m - crown_thickness_m = 22\) m"),
+    ({"spring_height_m": 21.5},
+     r"option spring_height_m = 21.5 m is outside its valid range \(0, extrados height above the feet's inner faces = 21.199"),
     ({"gravity_m_s2": -9.81}, r"option gravity_m_s2 = -9.81 m/s\^2 is outside its valid range \(0, inf\)"),
 ])
 def test_bad_options(opts, pattern):

@@ -303,6 +303,12 @@ def rms(z):
     return float(np.sqrt(np.mean(np.square(z)))) if len(z) else float("nan")
 
 
+def sd_with_emulator(sd, em, theta, effect, s, rows, include=True):
+    """z's denominator on ``rows`` (indices into the emulator's outputs): the data's ``sd`` and,
+    with ``include``, the emulator's own variance at (theta, effect, s)."""
+    return np.sqrt(np.square(sd) + em.var(theta, effect, s)[rows]) if include else sd
+
+
 class Fitter:
     """Least-squares fits of (theta, s) on a subset of rows through the emulator.
 
@@ -324,9 +330,7 @@ class Fitter:
 
     def sd_total(self, theta, effect=None, s=0.0):
         """z's denominator: the data's sd and, with ``emulator_sd``, the emulator's own."""
-        if not self.emulator_sd:
-            return self.sd
-        return np.sqrt(np.square(self.sd) + self.em.var(theta, effect, s)[self.sel])
+        return sd_with_emulator(self.sd, self.em, theta, effect, s, self.sel, self.emulator_sd)
 
     def z(self, theta, effect=None, s=0.0, keep=None):
         z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd_total(theta, effect, s), self.cens)
@@ -535,7 +539,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         sd, sd_run = combined_sd(wrows, [sigma_ln(r) for r in wrows], sd_sim[widx])
 
         def z_at(theta_, effect=None, s=0.0):
-            sd_t = np.sqrt(np.square(sd) + em.var(theta_, effect, s)[widx]) if use_em_sd else sd
+            sd_t = sd_with_emulator(sd, em, theta_, effect, s, widx, use_em_sd)
             return z_scores(em.ln(theta_, effect, s)[widx], lab, sd_t, cens)
 
         out = {"baseline": z_at(th_b)}

@@ -10,7 +10,8 @@ from . import effects as fx
 from .data import DEFAULT_COV
 
 
-def _f(x, d=2):
+def fmt(x, d=2):
+    """x with d decimals; "-" for a missing value (None or nan)."""
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
     return f"{x:.{d}f}"
@@ -74,16 +75,16 @@ def markdown(r: dict, figs=()) -> str:
     L += ["## How far it shrinks", "",
           "Gap = RMS of the standardised residuals z (1.0 = the noise floor: a correct model with the stated noise).",
           "", "| | calibration rows | withheld rows |", "|---|---|---|",
-          f"| baseline (effects off, calibrated) | {_f(gb['calibration'])} | {_f(gb['withheld'])} |",
-          f"| with **{ga['effect']}** (refitted on calibration rows) | {_f(ga['calibration'])} | {_f(ga['withheld'])} |"]
+          f"| baseline (effects off, calibrated) | {fmt(gb['calibration'])} | {fmt(gb['withheld'])} |",
+          f"| with **{ga['effect']}** (refitted on calibration rows) | {fmt(ga['calibration'])} | {fmt(ga['withheld'])} |"]
     if "verified" in ga:
         vb, va = gb["verified"], ga["verified"]
-        L += [f"| baseline, real runs (mean +- sd over {vb['withheld']['n']} seeds) | {_f(vb['calibration']['mean'])} "
-              f"+- {_f(vb['calibration']['sd'])} | {_f(vb['withheld']['mean'])} +- {_f(vb['withheld']['sd'])} |",
-              f"| with {ga['effect']}, real runs | {_f(va['calibration']['mean'])} +- {_f(va['calibration']['sd'])} | "
-              f"{_f(va['withheld']['mean'])} +- {_f(va['withheld']['sd'])} |"]
+        L += [f"| baseline, real runs (mean +- sd over {vb['withheld']['n']} seeds) | {fmt(vb['calibration']['mean'])} "
+              f"+- {fmt(vb['calibration']['sd'])} | {fmt(vb['withheld']['mean'])} +- {fmt(vb['withheld']['sd'])} |",
+              f"| with {ga['effect']}, real runs | {fmt(va['calibration']['mean'])} +- {fmt(va['calibration']['sd'])} | "
+              f"{fmt(va['withheld']['mean'])} +- {fmt(va['withheld']['sd'])} |"]
     sh = r.get("withheld_shrinkage")
-    L += ["", f"Withheld gap reduced by {_f(100 * sh, 0) if sh is not None else '-'} % "
+    L += ["", f"Withheld gap reduced by {fmt(100 * sh, 0) if sh is not None else '-'} % "
           f"({'real runs' if 'verified' in ga else 'emulated'}). Emulator check (RMS error of ln y at the refitted "
           f"points, real vs emulated): {r['emulator_check'] or 'not run (no verification runs)'}.", ""]
     L += ["## Which effect", "",
@@ -95,19 +96,19 @@ def markdown(r: dict, figs=()) -> str:
           "candidate on the withheld rows (emulated), for every candidate, not only the winner.", "",
           "| rank | effect | Delta AIC vs baseline | chi^2 | deviance | CV | strength | withheld gap |",
           "|---|---|---|---|---|---|---|---|",
-          f"| - | baseline | 0 | {_f(r['baseline']['chi2'])} | {_f(r['baseline'].get('deviance'))} | "
-          f"{_f(r['baseline']['cv_mean_z2'])} | - | {_f(gb['withheld'])} |"]
+          f"| - | baseline | 0 | {fmt(r['baseline']['chi2'])} | {fmt(r['baseline'].get('deviance'))} | "
+          f"{fmt(r['baseline']['cv_mean_z2'])} | - | {fmt(gb['withheld'])} |"]
     for k, c in enumerate(r["ranking"], 1):
-        L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {_f(c['chi2'])} | {_f(c.get('deviance'))} | "
-                 f"{_f(c['cv_mean_z2'])} | {c['strength']:.2f} | {_f(c['withheld_gap'])} |")
+        L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {fmt(c['chi2'])} | {fmt(c.get('deviance'))} | "
+                 f"{fmt(c['cv_mean_z2'])} | {c['strength']:.2f} | {fmt(c['withheld_gap'])} |")
     L += ["", "## Where it lies", "",
           "Standardised residuals z per row (positive: the simulation is above the lab):", "",
           "| row | lab | z at preset | z calibrated baseline | z with the chosen effect |", "|---|---|---|---|---|"]
     lab = r["lab_values"]
     for i, z in r["residuals"]["calibration"].items():
-        L.append(f"| {i} | {lab[i]:.4g} | {_f(z['preset'])} | {_f(z['baseline'])} | {_f(z['after'])} |")
+        L.append(f"| {i} | {lab[i]:.4g} | {fmt(z['preset'])} | {fmt(z['baseline'])} | {fmt(z['after'])} |")
     for i, z in r["residuals"]["withheld"].items():
-        L.append(f"| {i} (withheld) | {lab[i]:.4g} | - | {_f(z['baseline'])} | {_f(z['after'])} |")
+        L.append(f"| {i} (withheld) | {lab[i]:.4g} | - | {fmt(z['baseline'])} | {fmt(z['after'])} |")
     L += ["", "## Signatures", "",
           "Change of each simulated value (%) when the effect is switched on at strength 1 at the preset knobs "
           "(the emulator's regression: the effect's realisations against the baseline's mean):", ""]

@@ -18,7 +18,8 @@ import numpy as np
 
 from ..io import atomic_write_text
 from . import data, synth
-from .diagnose import HALF_WIDTH, Plan, diagnose
+from .diagnose import HALF_WIDTH, Plan, diagnose, rms
+from .report import fmt
 
 HIGH_S3 = "test=triaxial,s3>=20MPa"
 SPECIMENS = 3  # synthetic specimens per condition, as a lab campaign tests three or more
@@ -96,14 +97,10 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     return results
 
 
-def _f2(x):
-    return "-" if x is None else f"{x:.2f}"
-
-
 def _rms_of(rows, key):
     """RMS of a per-trial gap over the trials that have it (None if none)."""
     xs = [float(r[key]) for r in rows if r.get(key) is not None]
-    return float(np.sqrt(np.mean(np.square(xs)))) if xs else None
+    return rms(xs) if xs else None
 
 
 def summary(results) -> dict:
@@ -148,13 +145,13 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"- hidden effect not in the candidate list, verdict not a confident wrong 'explained': "
          f"**{s['unlisted_not_confident']} of {s['unlisted']}**",
          f"- the known answer's calibration gap, RMS over the effect trials / the controls (a perfect diagnosis "
-         f"scores 1): {_f2(tc['effects'])} / {_f2(tc['controls'])}"
+         f"scores 1): {fmt(tc['effects'])} / {fmt(tc['controls'])}"
          + ("" if emulator_sd is None else f" (the emulator's own variance in every z: `--emulator-sd {emulator_sd}`)"),
          "",
          "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
          "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    f = _f2
+    f = fmt
 
     def pct(x):
         return "-" if x is None else f"{100 * x:.0f} %"
