@@ -34,12 +34,15 @@ Modes (option ``mode``; CLI ``--srm``, ``--lifetime``):
 **srm** (Sec. 5.2.2): strength reduction. The gravity-equilibrated state of the unreduced arch
 is kept in memory; each trial restores it (trials are independent) and divides the peak and
 residual tensile strength, cohesion and tan(friction angle) of every sub-contact by the trial
-factor F (J_T/F, J_C/F, tan(phi)/F), then relaxes under gravity for at most ``srm_steps``.
+factor F (J_T/F, J_C/F, tan(phi)/F), then relaxes under gravity for at most N steps.
 *Failure criterion*: the trial has failed if it does not reach equilibrium (unbalanced force
 ratio <= ``srm_equilibrium_ratio``, 1e-4, with no contact failing in the last 100 steps)
-within ``srm_steps``, or if a monitoring point moves more than ``srm_runaway_ratio`` x its
+within N steps, or if a monitoring point moves more than ``srm_runaway_ratio`` x its
 dead-weight displacement beyond the equilibrated state (a displacement run-away; checked
-every 1000 steps). Search: F = ``srm_f_start``, doubled while stable (up to ``srm_f_max``:
+every 1000 steps). N is ``srm_steps``, or by default (``srm_steps`` = 0)
+``srm_relaxation_times`` (2) x the steps the gravity equilibrium took, at least 100,000: a
+trial near the factor of safety relaxes about as slowly as the first loading did, and a fixed
+cap fails slow but stable trials on fine meshes (``srm_cap``). Search: F = ``srm_f_start``, doubled while stable (up to ``srm_f_max``:
 then the factor of safety is only a lower bound, ``fos_censored``), then bisection of
 [stable F, failed F] until its width is <= ``srm_tolerance``. ``factor_of_safety`` is the
 bracket's midpoint; ``fos_bracket`` is [largest stable F, smallest failed F].
@@ -223,7 +226,11 @@ class Arch(Scenario):
         "equilibrium_ratio": Option(1e-5, "equilibrium: unbalanced force ratio", 0, 1, lo_open=True),
         "gravity_steps": Option(400000, "gravity ramp: step cap per increment", 1, None),
         # strength reduction
-        "srm_steps": Option(100000, "SRM trial: steps to reach equilibrium, else failed", 100, None),
+        "srm_steps": Option(0, "SRM trial: steps to reach equilibrium, else failed; 0: srm_relaxation_times x "
+                               "the steps the gravity equilibrium took (at least 100,000)", 0, None),
+        "srm_relaxation_times": Option(2.0, "SRM trial cap with srm_steps = 0, in units of the gravity "
+                                            "equilibrium's step count (the model's own relaxation time)", 0, None,
+                                       lo_open=True),
         "srm_equilibrium_ratio": Option(1e-4, "SRM trial: unbalanced force ratio of equilibrium", 0, 1, lo_open=True),
         "srm_runaway_ratio": Option(5.0, "SRM trial failed: monitoring displacement beyond the equilibrated "
                                          "state / its dead-weight value", 0, None, lo_open=True),
@@ -350,6 +357,24 @@ class Arch(Scenario):
                         f"{solver.unbalanced_force_ratio():.2e}, failed {fc['tension'] + fc['shear']}/{model.C}")
         return steps
 
+    def srm_cap(self, gravity_steps) -> int:
+        """Step cap of one SRM trial: ``srm_steps``, or with 0 ``srm_relaxation_times`` x the
+        gravity equilibrium's step count, at least 100,000. A trial near the factor of safety
+        relaxes about as slowly as the first loading did (it is the same structure, softer), and
+        that time grows with the number of grains across the arch; a fixed cap fails slow
+        but stable trials on fine meshes (measured in docs/arch.md)."""
+        o = self.opts
+        if o["srm_steps"] > 0:
+            return int(o["srm_steps"])
+        return max(100000, int(math.ceil(o["srm_relaxation_times"] * gravity_steps)))
+
+    def srm_cap_rule(self, gravity_steps) -> str:
+        o = self.opts
+        if o["srm_steps"] > 0:
+            return "srm_steps"
+        return (f"srm_relaxation_times = {o['srm_relaxation_times']:g} x the {gravity_steps} steps of the gravity "
+                "equilibrium, at least 100,000")
+
     def gravity_summary(self, model, solver, support, steps, mon) -> dict:
         u = model.displacements()
         weight = float(np.sum(model.mass_real_np)) * self.opts["gravity_m_s2"]  # N/m
@@ -398,6 +423,7 @@ class Arch(Scenario):
         state_eq = model.contact_states()
         u0 = np.linalg.norm(model.displacements()[mon_ids], axis=1).max()
         runaway = float(o["srm_runaway_ratio"] * max(u0, 1e-12))
+        cap = self.srm_cap(g_steps)
         self.start_captures(keep=16)
         if out is not None:
             self.capture(model, 1.0, "F = 1 (equilibrium)")
@@ -407,8 +433,8 @@ class Arch(Scenario):
             checkpoint.restore(objects, eq)
             reduce_strengths(model, base, F)
             done, converged, dmon = 0, False, 0.0
-            while done < o["srm_steps"]:
-                k = min(1000, o["srm_steps"] - done)
+            while done < cap:
+                k = min(1000, cap - done)
                 used = solver.relax(o["srm_equilibrium_ratio"], k)
                 done += used
                 solver.check_health()
@@ -448,9 +474,11 @@ class Arch(Scenario):
                    "fos_censored": res["fos_censored"], "srm_tolerance": o["srm_tolerance"],
                    "failure_criterion": (f"trial failed: no equilibrium (unbalanced force ratio <= "
                                          f"{o['srm_equilibrium_ratio']:g}, no contact failing in the last 100 steps) "
-                                         f"within srm_steps = {o['srm_steps']}, or a monitoring point moving more "
+                                         f"within {cap} steps ({self.srm_cap_rule(g_steps)}), or a monitoring "
+                                         f"point moving more "
                                          f"than srm_runaway_ratio = {o['srm_runaway_ratio']:g} x its dead-weight "
                                          f"displacement ({runaway:.4g} m) beyond the equilibrated state"),
+                   "srm_trial_steps": cap,
                    "reduced": "J_T, J_C, tan(phi) and residual J_T, J_C, tan(phi) of every sub-contact divided by F",
                    "trials": trials,
                    "failure_location": first_failed["failed_location"] if first_failed else None,

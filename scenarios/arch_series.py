@@ -86,7 +86,10 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, slender=None):
     L.append("## Model\n")
     L.append(f"Parametric outline, {srm['span_m']:g} m long, {srm['height_m']:g} m high (Sec. 5.2.1), crown "
              f"{srm['options']['crown_thickness_m']:g} m thick, feet {srm['options']['foot_width_m']:g} m long on the "
-             f"ground (fixed in x and y), outer faces {srm['options']['end_height_m']:g} m high, area "
+             f"ground (fixed in x and y), outer faces {srm['options']['end_height_m']:g} m high, "
+             + (f"intrados springing from the feet's vertical inner faces at {srm['options']['spring_height_m']:g} m "
+                "(a ribbon on two abutments), " if srm['options'].get('spring_height_m', 0) > 0 else
+                "intrados down to the ground, ") + f"area "
              f"{srm['area_m2']:.0f} m^2; Coconino sandstone (Table 3.1 contacts, 2450 kg/m^3), g = 9.81 m/s^2. "
              f"Resolution `{a.resolution}`: grain edge {srm['grain_edge_m']:g} m, "
              f"{'fan zones' if srm['zone_edge_m'] is None else 'zones ' + str(srm['zone_edge_m']) + ' m'}; "

@@ -113,6 +113,14 @@ def test_gravity_reaction_equals_weight():
 
 
 # ------------------------------------------------------------------ strength reduction
+def test_srm_trial_cap_follows_the_gravity_equilibrium():
+    # default: twice the gravity equilibrium's steps, never below 100,000; an explicit cap wins
+    assert Arch().srm_cap(390_000) == 780_000
+    assert Arch().srm_cap(20_000) == 100_000
+    assert Arch(options={"srm_relaxation_times": 0.5}).srm_cap(390_000) == 195_000
+    assert Arch(options={"srm_steps": 40_000}).srm_cap(390_000) == 40_000
+
+
 def test_bisection_logic_on_a_step_function():
     """strength_reduction on a known threshold: bracket, tolerance, trial order."""
     seen = []
