@@ -12,7 +12,12 @@ is not in the text). The default outline is parametric, in metres, x along the g
   (span_m / 2, height_m - crown_thickness_m) to (span_m - foot_width_m, spring_height_m); with
   ``spring_height_m`` > 0 the feet's inner faces rise vertically from the ground to that
   springing height, so the arch is a flatter ribbon on two abutments that carries more of its
-  weight in bending (default 0: the intrados meets the ground, a near-funicular arch).
+  weight in bending (0: the intrados meets the ground, a near-funicular arch).
+
+Defaults: crown 6 m (the thesis's "about 4 blocks" of 1.5 m across the thinnest section),
+feet 20 m, outer faces 20 m, springing 16 m: a ribbon on two abutments like the Landscape
+Arch of the thesis's Fig. 5.1 (photograph). Sessions before 18 used the near-funicular
+``spring_height_m = 0, end_height_m = 14``; docs/arch.md compares the two.
 
 ``outline_csv`` replaces it by a user outline: a CSV of x,y points in m (one vertex a line,
 an optional header line, the closing point may be repeated); it must be a simple polygon
@@ -215,9 +220,9 @@ class Arch(Scenario):
                                     lo_open=True, unit="m"),
         "foot_width_m": Option(20.0, "ground length of each foot (fixed support), < span_m / 2", 0, None,
                                lo_open=True, unit="m"),
-        "end_height_m": Option(14.0, "height of the feet's vertical outer faces, <= height_m", 0, None,
+        "end_height_m": Option(20.0, "height of the feet's vertical outer faces, <= height_m", 0, None,
                                lo_open=True, unit="m"),
-        "spring_height_m": Option(0.0, "height where the intrados meets the feet's vertical inner faces, "
+        "spring_height_m": Option(16.0, "height where the intrados meets the feet's vertical inner faces, "
                                        "< height_m - crown_thickness_m and below the extrados there (0: on "
                                        "the ground)", 0, None, unit="m"),
         "outline_csv": Option("", "CSV of x,y outline points in m replacing the parametric shape"),

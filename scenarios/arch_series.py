@@ -22,7 +22,7 @@ from taichi_rock.sweep import RunSpec, run_sweep
 A0_MM = (45.6, 22.8, 4.56, 2.28)
 THESIS_LIFETIME_S = {45.6: 1.621e4, 22.8: 6.549e5, 4.56: 3.070e10, 2.28: 3.145e12}  # Sec. 5.2.3
 THESIS_FOS = 7.0  # Sec. 5.2.2, "about 7.0"
-SLENDER = {"foot_width_m": 8.0, "crown_thickness_m": 4.0}  # outline sensitivity: a longer, thinner rib
+FUNICULAR = {"spring_height_m": 0.0, "end_height_m": 14.0}  # outline sensitivity: the default before session 18
 THESIS_DEAD_WEIGHT_M = 0.0135  # Sec. 5.2.3, initial displacement of the monitoring points
 
 
@@ -38,8 +38,13 @@ def plot_lifetimes(rows, png):
     t = np.array([r["lifetime_s"] for r in rows], float)
     c = np.array([bool(r["censored"]) for r in rows])
     ax.loglog(list(THESIS_LIFETIME_S), list(THESIS_LIFETIME_S.values()), "rs--", label="thesis (Fig. 5.3a)")
-    if (~c).any():
-        ax.loglog(a[~c], t[~c], "ko", label="this model")
+    pos, zero = (~c) & (t > 0), (~c) & (t <= 0)
+    if pos.any():
+        ax.loglog(a[pos], t[pos], "ko", label="this model")
+    if zero.any():  # collapse without waiting (critical cracks at the start): drawn at the axis floor
+        floor = 0.1 * min([*THESIS_LIFETIME_S.values(), *t[t > 0]])
+        ax.loglog(a[zero], np.full(int(zero.sum()), floor), "kv", mfc="none",
+                  label="this model, collapse at t = 0 (drawn at the floor)")
     if c.any():
         ax.loglog(a[c], t[c], "k^", mfc="none", label="this model, censored (lower bound)")
     ax.set_xticks(A0_MM, [f"{v:g}" for v in A0_MM])  # the four a0 of the thesis, not log-scale minor labels
@@ -73,11 +78,11 @@ def _fmt(v, censored=False):
     return "-" if v is None else (f"> {v:.3g}" if censored else f"{v:.3g}")
 
 
-def write_doc(doc, srm, lives, pictures, a, wall, cli_times, slender=None):
+def write_doc(doc, srm, lives, pictures, a, wall, cli_times, funicular=None):
     lo, hi = srm["fos_bracket"]
     L = []
     L.append("# Landscape arch: factor of safety and lifetime (thesis Section 5.2)\n")
-    runs = [srm, *lives] + ([slender] if slender else [])
+    runs = [srm, *lives] + ([funicular] if funicular else [])
     L.append(f"Regenerate with `python -m scenarios.arch_series --resolution {a.resolution} --out {a.out} "
              f"--doc {a.doc}` (the runs' own wall times add up to {sum(r['wall_time_s'] for r in runs):.0f} s on "
              "this 2-core machine, shared with another engineer's CPU-heavy jobs: upper bounds; finished runs in "
@@ -133,13 +138,13 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, slender=None):
                  f"{t['new_failed_tension'] + t['new_failed_shear']} | {t['monitor_increment_m'] * 1e3:.3g} |")
     L.append("")
     L.append(f"Failure criterion: {srm['failure_criterion']}.\n")
-    if slender:
-        sl, sh = slender["fos_bracket"]
-        L.append(f"Sensitivity to the outline (same resolution): feet {SLENDER['foot_width_m']:g} m, crown "
-                 f"{SLENDER['crown_thickness_m']:g} m (`--set foot_width_m={SLENDER['foot_width_m']:g} --set "
-                 f"crown_thickness_m={SLENDER['crown_thickness_m']:g}`): factor of safety "
-                 f"{slender['factor_of_safety']:.3g} (stable {sl:.4g}, failed {sh:.4g}), dead-weight crown "
-                 f"displacement {slender['dead_weight_monitor_displacement_m']['crown'] * 1e3:.2f} mm.\n")
+    if funicular:
+        sl, sh = funicular["fos_bracket"]
+        L.append(f"Sensitivity to the outline (same resolution): the near-funicular outline of the sessions "
+                 f"before 18, intrados down to the ground, outer faces {FUNICULAR['end_height_m']:g} m (`--set "
+                 f"spring_height_m=0 --set end_height_m={FUNICULAR['end_height_m']:g}`): factor of safety "
+                 f"{funicular['factor_of_safety']:.3g} (stable {sl:.4g}, failed {sh:.4g}), dead-weight crown "
+                 f"displacement {funicular['dead_weight_monitor_displacement_m']['crown'] * 1e3:.2f} mm.\n")
     L.append("## Pictures\n")
     for title, p in pictures:
         L.append(f"![{title}]({p})\n")
@@ -149,7 +154,7 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, slender=None):
     for cmd, sec in cli_times:
         L.append(f"| `{cmd}` | {sec} |")
     times = ", ".join(f"{r['wall_time_s']:.0f}" for r in runs)
-    L.append(f"| this series: SRM, 4 lifetimes, slender SRM (runs' own wall times, 2 Dask workers at once) | "
+    L.append(f"| this series: SRM, 4 lifetimes, near-funicular SRM (runs' own wall times, 2 Dask workers at once) | "
              f"{times} s |")
     L.append("")
     L.append(NOTES)
@@ -161,82 +166,75 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, slender=None):
 
 NOTES = """## What does not agree, and why
 
-- **The outline is not the thesis's.** Stevens (1985) and Fig. 5.1 are not in the text; only
-  "132 m long, 28 m maximum height" is. The parametric arch here (clear span 92 m, close to the
-  real Landscape Arch's 88 m; 6 m crown) is stouter than the thesis's model must have been: its
-  dead-weight displacement is about a quarter of the thesis's 13.5 mm, and its factor of safety
-  several times larger. Both the factor of safety and, through the Charles law's n = 16, the
-  lifetimes depend strongly on the outline (a thinner arch with narrower feet gave a smaller
-  factor: see the sensitivity line above; a related outline at 2 m grains, `taichi-rock run arch
-  --srm --resolution 2 --set foot_width_m=6 --set crown_thickness_m=4 --set end_height_m=10`,
-  gave 36.7 in a probe run, so the resolution matters about as much as the outline). `--set outline_csv=FILE` takes a digitised outline.
-- **No outline of the parametric family reaches the thesis's dead-weight displacement or its
-  factor of safety (session 11, measured).** Sessions before guessed from two outlines that an
-  outline about four times as highly stressed would land near the thesis's factor (their
-  factor x displacement products, 135 and 152 mm, were near the thesis's 7.0 x 13.5 mm = 95 mm).
-  Nine outlines at 1.5 m grains (the thesis's block edge, fan zones, seed 0) say otherwise:
+- **The outline is the unknown, and it decides the answers (session 18).** Stevens (1985) and
+  Fig. 5.1 are not in the text; only "132 m long, 28 m maximum height" and "about 4 blocks across
+  the thinnest section" are. Until session 17 the default was a near-funicular parabolic arch
+  whose intrados reaches the ground (`--set spring_height_m=0 --set end_height_m=14`): it carries
+  its weight in compression, moved 3.3 mm under its own weight (thesis 13.5 mm) and stood to a
+  factor of 41.6, and no outline of that family came near (session 11: nine outlines, 2.4-7.5 mm,
+  factors 27-43). The default is now a ribbon on two abutments, the shape of the Landscape Arch in
+  the thesis's photograph: the intrados springs from the feet's vertical inner faces at
+  `spring_height_m`, so the 6 m crown spans the 92 m opening as a flat, bending ribbon. The
+  springing height is a choice, made on the thesis's two numbers at its block size (table below,
+  1.5 m grains, fan zones, seed 0, the trial cap below): 16 m was nearest in both; no springing of
+  this family matches both at once (factor x displacement 137-174 mm here, 95 mm in the thesis).
+  **Over three tessellations the 16 m ribbon stands to 8.59, 13.72 and 12.72 (seeds 0, 1, 2; mean
+  11.7, 1.7 x the thesis's 7.0)** with the same dead-weight displacement (16.0, 16.2, 15.9 mm): the
+  seed-0 tessellation is the weak one, and the factor of one tessellation scatters by +-25 %
+  (failure centroids at x = 38, 73, 65 m, y = 14-15 m: in the ribbon, not at the feet).
+  `--set outline_csv=FILE` takes a digitised outline.
 
-  | crown thickness / foot width / end height (m) | grains | area (m^2) | dead-weight displacement, crown / quarter span (mm) | factor of safety [bracket] | failure location (centroid) |
-  |---|---|---|---|---|---|
-  | 6 / 20 / 14 (default) | 352 | 1731 | 3.37 / 1.31 | 43.3 [43.31, 43.38] | x = 94 m, y = 11 m (right shoulder) |
-  | 4 / 20 / 14 | 319 | 1608 | 3.03 / 1.22 | - | - |
-  | 3 / 20 / 14 | 316 | 1547 | 2.74 / 1.21 | - | - |
-  | 2.5 / 20 / 14 | 310 | 1516 | 2.57 / 1.21 | - | - |
-  | 2 / 20 / 14 | 301 | 1485 | 2.35 / 1.23 | - | - |
-  | 3 / 12 / 10 | 233 | 1104 | 3.88 / 2.34 | - | - |
-  | 4 / 6 / 8 | 202 | 896 | 5.94 / 3.68 | 27.1 [27.06, 27.13] | x = 17 m, y = 10 m (left foot) |
-  | 5 / 4 / 6 | 189 | 827 | 7.52 / 4.46 | - | - |
-  | 3 / 4 / 6 | 143 | 661 | 5.06 / 4.33 | 30.0 [29.94, 30.00] | x = 118 m, y = 9 m (right foot) |
+  | springing / outer faces (m) | grains | area (m^2) | dead-weight crown displacement (mm) | factor of safety [bracket] | failure centroid at the smallest failed F | SRM wall (s) |
+  |---|---|---|---|---|---|---|
+  | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (session 11, fixed 100,000-step cap) | x = 94 m, y = 11 m | - |
+  | 12 / 20 | 328 | 1627 | 9.34 | 18.6 [18.56, 18.63] | x = 81 m, y = 20 m (445 sub-contacts) | 450 |
+  | **16 / 20 (default)** | 305 | 1504 | 16.0 | **8.59 [8.56, 8.63]** (seeds 1, 2: 13.72, 12.72) | x = 38 m, y = 15 m (154) | 350 (344, 334) |
+  | 19 / 20 | 298 | 1412 | 27.8 | 5.22 [5.19, 5.25] | x = 49 m, y = 16 m (72) | 340 |
+  | thesis | 1209 blocks | - | about 13.5 | about 7.0 | "the thinnest part is detached" | - |
 
-  - A thinner crown makes the crown move *less* (6 -> 2 m: 3.37 -> 2.35 mm): the parabolic
-    outline is close to the funicular of its own weight, so the crown works in compression, and
-    thinning it takes weight off. Narrow feet and low ends make it move more, up to 7.5 mm,
-    still half of the thesis's 13.5 mm.
-  - The factor of safety stays 27-43, and the failure starts at a foot or shoulder, not at the
-    thinnest part (the thesis: "the thinnest part is detached"). The product rule does not hold
-    (4 / 6 / 8: 27.1 x 5.94 mm = 161 mm).
-  - The 1.5 m grains give 43.3 on the default outline, the 3 m `coarse` grains 41.6: the
-    resolution is not the cause.
-  - The model's stiffness at this scale is the block's own (E = 55.7 GPa from K_b 27.3, G_b
-    24.0 GPa of Table 3.1; at 1.5 m grains the contacts' 2.96e13 Pa/m is nearly rigid), the
-    same input as the thesis's. A displacement 2-4 x larger under the same weight and modulus
-    needs a shape that carries its weight in bending, e.g. a thin ribbon that departs from the
-    funicular. Such a shape would also explain a factor near 7 (tension from bending at
-    J_T / 7 = 2.3 MPa). That is a reading of the numbers, not a test: without Fig. 5.1 the
-    outline can only come from the user (`--set outline_csv=FILE`).
-  - Commands: `taichi-rock run arch --srm --resolution 1.5 --set crown_thickness_m=T --set
-    foot_width_m=F --set end_height_m=E` (the displacement-only rows with `--set srm_f_start=2
-    --set srm_f_max=2.01`); 34-87 s per SRM search, 40-58 s per displacement row, beside other
-    runs.
-- **Lifetimes scale with the stress to the power n_I = 16, and this arch's are geologically long
-  (session 14).** Earlier pages stopped every lifetime run at 1e13 s and reported censored
-  bounds. With the limit at 1e60 s (`--t-max`, the series default now) every a0 collapses:
-  6.68e14, 6.01e16, 6.66e22 and 9.23e24 s for a0 = 45.6, 22.8, 4.56, 2.28 mm (coarse, seed 0;
-  `taichi-rock run arch --lifetime --resolution coarse --set a0_mean_m=A --set t_max_s=1e60`,
-  37-260 s each), monotone over ten decades as the thesis's are over eight. Each is 4e10 to 3e12
-  times the thesis's value, and that offset is what the stress level predicts: the Charles
-  velocity goes with K^16, so a contact stress x times lower lives x^16 longer, and the factor of
-  safety ratio 41.6 / 7.0 = 5.9 gives 5.9^16 = 2.4e12. The ratios between successive a0 are 90,
-  1.1e6 and 139 (thesis 40, 4.7e4, 102; a0^(1 - n/2) at a frozen stress would give 128, 7.8e4,
-  128). Read physically, the default arch does not creep to failure: even the shortest lifetime
-  is 21 million years. The same outline question as for the factor of safety decides the
-  absolute values.
-- **Resolution.** The thesis resolution (1.5 m grains, 0.465 m zones: 352 grains, 36,911 zones,
-  4,231 sub-contacts for the default outline) is available (`--resolution thesis`) but was not run
-  for this page: it steps at 0.89 ms a step here (measured over 2,000 steps, shared machine) against
-  about 0.05 ms at `coarse`, and the gravity equilibrium at `coarse` already needs about 1.3e5 steps
-  (more on a finer mesh), so one SRM search would take half an hour or more (an estimate, not
-  measured). The series runs
-  `coarse` (3 m grains, fan zones). The thesis's own counts do not fit its outline with this
-  code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here (352 grains in 1,731 m^2), so
-  1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2); and
-  ~5 zones per block does not go with 0.465 m zones in 1.5 m blocks (about 100 here). "Edge
-  length" may mean something else in UDEC's Voronoi generator; the block size is not reproduced.
+  Commands: `taichi-rock run arch --srm --resolution 1.5 --set spring_height_m=S` (end height 20 m
+  is the default); the 19 m row's gravity equilibrium stopped at its 400,000-step cap at an
+  unbalanced ratio of 1.6e-5.
+- **The SRM trial cap was too short on fine meshes (found and changed in session 18).** A trial
+  used to fail if it had not reached equilibrium within a fixed 100,000 steps. On the ribbon at
+  1.5 m grains the stable trials near the factor need 530,000-566,000 steps (the gravity
+  equilibrium itself 391,800-400,000), so the fixed cap failed stable trials: springing 12 m at
+  1.5 m grains gave 6.97 with 100,000 steps (seeds 1 and 2: 7.47, 7.72), 15.97 with 400,000 and
+  18.59 with the cap now used by default, twice the gravity equilibrium's step count (798,400;
+  `srm_relaxation_times`, at least 100,000; `srm_steps` still sets a fixed cap). With it the two
+  sides of the bracket differ plainly: F = 18.5625 settled after 531,600 steps with 188 newly
+  failed sub-contacts and 2.56 mm beyond the equilibrated state; F = 18.625 ran the whole cap with
+  445 and 23.9 mm. Traced trial by trial (displacement of the monitoring points every 50,000
+  steps): F = 16 slows from 0.58 to 0.08 mm per 50,000 steps and settles at 566,200; F = 20 still
+  moves a steady ~1.5 mm per 50,000 steps after 800,000 (421 failed); F = 28 accelerates to
+  ~20 mm per 50,000. The near-funicular arch at `coarse` gives 41.59 with either cap (its stable
+  trials settle within ~27,000 steps).
+- **Resolution.** The ribbon is 6 m thick at the crown: two grains at `coarse` (3 m), four at
+  1.5 m, as the thesis has. `coarse` gives a factor of 16.8 and 13.7 mm dead weight, 1.5 m 8.59 and
+  16.0 mm: the factor halves from the quick resolution to the thesis's block size, so the 1.5 m
+  figure is the one to set beside the thesis's 7.0; `coarse` is the few-minute run. The thesis's
+  0.465 m zones (`--resolution thesis`) were not run for this page. The thesis's own counts do not
+  fit its outline with this code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here, so
+  1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2);
+  "edge length" may mean something else in UDEC's Voronoi generator.
+- **Lifetimes follow the stress level (n_I = 16).** On the near-funicular arch (factor 41.6) every
+  lifetime was 4e10-3e12 times the thesis's (6.68e14 to 9.23e24 s at `coarse`), as
+  (41.6 / 7.0)^16 = 2.4e12 predicts. On the ribbon at `coarse` (table above): the two short cracks
+  land within a factor of 2.5 and 3.4 of the thesis (1.23e10 vs 3.07e10 s, 1.06e13 vs 3.15e12 s);
+  the two long ones are much shorter than the thesis's: with a0 = 45.6 mm sixteen contacts are
+  critical (K >= K_c) when creep starts and the coarse arch collapses in 8 creep steps without
+  waiting (lifetime 0 s), with 22.8 mm after 185 s. At 1.5 m grains (seed 0, one run each): the
+  16 m ribbon collapses at once with a0 = 45.6 mm as at `coarse` (0 s; 182 s wall) and lives
+  1.53e11 s with a0 = 2.28 mm (thesis 3.15e12 s; 17.0 million steps, 1,211 s wall); the 12 m
+  ribbon (factor 18.6) lives 8,939 s and 1.71e15 s (thesis 1.62e4 and 3.15e12 s; 1,138 and
+  1,203 s wall). The thesis's lifetimes lie between those of the 12 m and the 16 m ribbon, its
+  factor of safety below both: no one outline of this family gives the factor, the displacement
+  and the lifetimes of the thesis together, and the lifetimes, through n_I = 16, are the most
+  sensitive of the three to the outline.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
-  contacts fail progressively; a stable trial with a few new cracks can need 10^5 steps to
-  reach a ratio of 1e-5. The trial criterion therefore uses 1e-4 (`srm_equilibrium_ratio`)
-  within `srm_steps`; the failed trials near the bracket fail dozens to hundreds of contacts
-  and keep moving, the stable ones settle with a handful (table above).
+  contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
+  (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,
+  or a monitoring point running away (5 x its dead-weight displacement).
 """
 
 
@@ -271,12 +269,12 @@ def main(argv=None):
     specs += [RunSpec("arch", options={**extra, "mode": "lifetime", "a0_mean_m": a0 * 1e-3, "t_max_s": a.t_max,
                                        "checkpoint_every_s": 0.0}, name=f"lifetime_a0_{a0:g}mm", **common)
               for a0 in A0_MM]
-    specs.append(RunSpec("arch", options={**extra, **SLENDER, "mode": "srm"}, name="srm_slender", **common))
+    specs.append(RunSpec("arch", options={**extra, **FUNICULAR, "mode": "srm"}, name="srm_funicular", **common))
     rows = run_sweep(specs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
     bad = [r for r in rows if r["status"] == "failed"]
     if bad:
         raise SystemExit(f"runs failed: {[(r['run'], r['error']) for r in bad]}")
-    srm, lives, slender = rows[0], rows[1:1 + len(A0_MM)], rows[-1]
+    srm, lives, funicular = rows[0], rows[1:1 + len(A0_MM)], rows[-1]
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
     from viz import plots, render
@@ -296,7 +294,7 @@ def main(argv=None):
     if a.cli_times:
         cli_times = list(json.loads(pathlib.Path(a.cli_times).read_text()).items())
     pics = [(t, str(pathlib.Path(p).resolve().relative_to(doc.parent.resolve()))) for t, p in pics]
-    path = write_doc(doc, srm, lives, pics, a, time.time() - t0, cli_times, slender)
+    path = write_doc(doc, srm, lives, pics, a, time.time() - t0, cli_times, funicular)
     print(f"wrote {path}")
     return 0
 

@@ -20,7 +20,8 @@ from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
 
-SMALL = {"span_m": 24.0, "height_m": 8.0, "crown_thickness_m": 3.0, "foot_width_m": 5.0, "end_height_m": 5.0}
+SMALL = {"span_m": 24.0, "height_m": 8.0, "crown_thickness_m": 3.0, "foot_width_m": 5.0, "end_height_m": 5.0,
+         "spring_height_m": 0.0}
 
 
 def write_csv(tmp_path, rows, header="x,y"):
@@ -226,7 +227,7 @@ def test_lifetime_stop_and_resume_is_bit_for_bit(tmp_path):
     ({"resume": True}, r"option resume: only mode lifetime checkpoints"),
     ({"end_height_m": 29}, r"option end_height_m = 29 m is outside its valid range \(0, height_m = 28\] m"),
     ({"spring_height_m": 23}, r"option spring_height_m = 23 m is outside its valid range \(0, height_m - crown_thickness_m = 22\) m"),
-    ({"spring_height_m": 21.5},
+    ({"spring_height_m": 21.5, "end_height_m": 14},
      r"option spring_height_m = 21.5 m is outside its valid range \(0, extrados height above the feet's inner faces = 21.199"),
     ({"gravity_m_s2": -9.81}, r"option gravity_m_s2 = -9.81 m/s\^2 is outside its valid range \(0, inf\)"),
 ])
