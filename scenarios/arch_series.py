@@ -186,7 +186,7 @@ NOTES = """## What does not agree, and why
 
   | springing / outer faces (m) | grains | area (m^2) | dead-weight crown displacement (mm) | factor of safety [bracket] | failure centroid at the smallest failed F | SRM wall (s) |
   |---|---|---|---|---|---|---|
-  | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (session 11, fixed 100,000-step cap) | x = 94 m, y = 11 m | - |
+  | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (the same with session 11's fixed 100,000-step cap) | x = 94 m, y = 11 m | 245 |
   | 12 / 20 | 328 | 1627 | 9.34 | 18.6 [18.56, 18.63] | x = 81 m, y = 20 m (445 sub-contacts) | 450 |
   | **16 / 20 (default)** | 305 | 1504 | 16.0 | **8.59 [8.56, 8.63]** (seeds 1, 2: 13.72, 12.72) | x = 38 m, y = 15 m (154) | 350 (344, 334) |
   | 19 / 20 | 298 | 1412 | 27.8 | 5.22 [5.19, 5.25] | x = 49 m, y = 16 m (72) | 340 |
@@ -207,8 +207,8 @@ NOTES = """## What does not agree, and why
   445 and 23.9 mm. Traced trial by trial (displacement of the monitoring points every 50,000
   steps): F = 16 slows from 0.58 to 0.08 mm per 50,000 steps and settles at 566,200; F = 20 still
   moves a steady ~1.5 mm per 50,000 steps after 800,000 (421 failed); F = 28 accelerates to
-  ~20 mm per 50,000. The near-funicular arch at `coarse` gives 41.59 with either cap (its stable
-  trials settle within ~27,000 steps).
+  ~20 mm per 50,000. The near-funicular arch gives 41.59 at `coarse` and 43.34 at 1.5 m with either
+  cap (its stable trials near the factor settle within ~27,000 steps at `coarse`).
 - **Resolution.** The ribbon is 6 m thick at the crown: two grains at `coarse` (3 m), four at
   1.5 m, as the thesis has. `coarse` gives a factor of 16.8 and 13.7 mm dead weight, 1.5 m 8.59 and
   16.0 mm: the factor halves from the quick resolution to the thesis's block size, so the 1.5 m
