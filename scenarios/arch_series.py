@@ -186,7 +186,7 @@ NOTES = """## What does not agree, and why
 
   | springing / outer faces (m) | grains | area (m^2) | dead-weight crown displacement (mm) | factor of safety [bracket] | failure centroid at the smallest failed F | SRM wall (s) |
   |---|---|---|---|---|---|---|
-  | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (the same with session 11's fixed 100,000-step cap) | x = 94 m, y = 11 m | 245 |
+  | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (the same with session 11's fixed 100,000-step cap) | x = 76 m, y = 16 m (session 11: x = 94 m, y = 11 m) | 245 |
   | 12 / 20 | 328 | 1627 | 9.34 | 18.6 [18.56, 18.63] | x = 81 m, y = 20 m (445 sub-contacts) | 450 |
   | **16 / 20 (default)** | 305 | 1504 | 16.0 | **8.59 [8.56, 8.63]** (seeds 1, 2: 13.72, 12.72) | x = 38 m, y = 15 m (154) | 350 (344, 334) |
   | 19 / 20 | 298 | 1412 | 27.8 | 5.22 [5.19, 5.25] | x = 49 m, y = 16 m (72) | 340 |
