@@ -47,8 +47,9 @@ dead-weight displacement beyond the equilibrated state (a displacement run-away;
 every 1000 steps). N is ``srm_steps``, or by default (``srm_steps`` = 0)
 ``srm_relaxation_times`` (2) x the steps the gravity equilibrium took, at least 100,000: a
 trial near the factor of safety relaxes about as slowly as the first loading did, and a fixed
-cap fails slow but stable trials on fine meshes (``srm_cap``). Search: F = ``srm_f_start``, doubled while stable (up to ``srm_f_max``:
-then the factor of safety is only a lower bound, ``fos_censored``), then bisection of
+cap fails slow but stable trials on fine meshes (``srm_cap``). Search: F = ``srm_f_start``,
+doubled while stable (up to ``srm_f_max``: then the factor of safety is only a lower bound,
+``fos_censored``), then bisection of
 [stable F, failed F] until its width is <= ``srm_tolerance``. ``factor_of_safety`` is the
 bracket's midpoint; ``fos_bracket`` is [largest stable F, smallest failed F].
 *Failure location*: the length-weighted centroid of the sub-contacts that failed during the
@@ -318,7 +319,9 @@ class Arch(Scenario):
         seg = 0.5 * (d2 or d1)
         pts = parametric_outline(o["span_m"], o["height_m"], o["crown_thickness_m"], o["foot_width_m"],
                                  o["end_height_m"], seg, o["spring_height_m"])
-        # the intrados stays below the extrados for any valid options (it is the steeper parabola)
+        # the intrados stays below the extrados for any valid options: it is the steeper parabola, and
+        # with a springing the check against the extrados at the inner faces covers the rest (the gap
+        # between the two curves is smallest at the crown or at the faces)
         return arch_specimen(pts, "span_m/height_m/crown_thickness_m/foot_width_m/end_height_m/spring_height_m")
 
     def build(self):
