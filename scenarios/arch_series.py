@@ -65,6 +65,9 @@ def plot_displacements(folders, png):
     for (a0, folder), colour in zip(folders, ("C0", "C1", "C2", "C3")):
         c = io.read_curves(pathlib.Path(folder) / "curves.csv")
         keep = c["time_s"] > 0
+        if not keep.any():  # collapsed without waiting: no point on a log time axis
+            ax.plot([], [], " ", label=f"a0 = {a0:g} mm: collapse at t = 0 (no curve)")
+            continue
         for k, style in (("crown_displacement_m", "-"), ("quarter_left_displacement_m", ":")):
             ax.semilogx(c["time_s"][keep], c[k][keep] * 1e3, style, color=colour,
                         label=f"a0 = {a0:g} mm, {k.split('_displacement')[0].replace('_', ' ')}")
@@ -85,8 +88,8 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, funicular=None):
     runs = [srm, *lives] + ([funicular] if funicular else [])
     L.append(f"Regenerate with `python -m scenarios.arch_series --resolution {a.resolution} --out {a.out} "
              f"--doc {a.doc}` (the runs' own wall times add up to {sum(r['wall_time_s'] for r in runs):.0f} s on "
-             "this 2-core machine, shared with another engineer's CPU-heavy jobs: upper bounds; finished runs in "
-             "the output folder are reused). Scenario `arch` (`scenarios/arch.py`; its docstring states the "
+             "this 2-core machine, two runs at a time: upper bounds; finished runs in the output folder are "
+             "reused). Scenario `arch` (`scenarios/arch.py`; its docstring states the "
              "geometry, supports, failure and collapse criteria).\n")
     L.append("## Model\n")
     L.append(f"Parametric outline, {srm['span_m']:g} m long, {srm['height_m']:g} m high (Sec. 5.2.1), crown "
@@ -148,7 +151,7 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, funicular=None):
     L.append("## Pictures\n")
     for title, p in pictures:
         L.append(f"![{title}]({p})\n")
-    L.append("## Wall times (this machine, 2 cores, shared: upper bounds)\n")
+    L.append("## Wall times (this machine, 2 cores, two runs at a time: upper bounds)\n")
     L.append("| command | wall time |")
     L.append("|---|---|")
     for cmd, sec in cli_times:
@@ -211,8 +214,10 @@ NOTES = """## What does not agree, and why
   cap (its stable trials near the factor settle within ~27,000 steps at `coarse`).
 - **Resolution.** The ribbon is 6 m thick at the crown: two grains at `coarse` (3 m), four at
   1.5 m, as the thesis has. `coarse` gives a factor of 16.8 and 13.7 mm dead weight, 1.5 m 8.59 and
-  16.0 mm: the factor halves from the quick resolution to the thesis's block size, so the 1.5 m
-  figure is the one to set beside the thesis's 7.0; `coarse` is the few-minute run. The thesis's
+  16.0 mm (seed 0); over seeds 0, 1, 2 `coarse` gives 16.84, 14.53, 18.53 (mean 16.6; 42-77 s
+  each) and 1.5 m 8.59, 13.72, 12.72 (mean 11.7): the factor drops by a third from the quick
+  resolution to the thesis's block size, so the 1.5 m figure is the one to set beside the
+  thesis's 7.0; `coarse` is the one-minute run. The thesis's
   0.465 m zones (`--resolution thesis`) were not run for this page. The thesis's own counts do not
   fit its outline with this code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here, so
   1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2);
