@@ -183,7 +183,7 @@ NOTES = """## What does not agree, and why
   this family matches both at once (factor x displacement 137-174 mm here, 95 mm in the thesis).
   **Over three tessellations the 16 m ribbon stands to 8.59, 13.72 and 12.72 (seeds 0, 1, 2; mean
   11.7, 1.7 x the thesis's 7.0)** with the same dead-weight displacement (16.0, 16.2, 15.9 mm): the
-  seed-0 tessellation is the weak one, and the factor of one tessellation scatters by +-25 %
+  seed-0 tessellation is the weak one, and one tessellation's factor lies -27 % to +17 % off the mean
   (failure centroids at x = 38, 73, 65 m, y = 14-15 m: in the ribbon, not at the feet).
   `--set outline_csv=FILE` takes a digitised outline.
 
