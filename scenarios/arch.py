@@ -116,7 +116,7 @@ def parametric_outline(span_m, height_m, crown_thickness_m, foot_width_m, end_he
     n_e = max(16, int(math.ceil(L / segment_m)))
     n_i = max(8, int(math.ceil((L - 2 * w) / segment_m)))
     xe = np.linspace(L, 0.0, n_e + 1)  # extrados right to left (CCW after the ground)
-    ye = H - (H - he) * ((xe - half) / half) ** 2
+    ye = extrados_height(L, H, he, xe)
     xi = np.linspace(w, L - w, n_i + 1)  # intrados left to right, seen from below
     yi = hs + (H - t - hs) * (1.0 - ((xi - half) / (half - w)) ** 2)
     # ground faces (0, 0)-(w, 0) and (L - w, 0)-(L, 0); the intrados starts and ends on them,
