@@ -1,4 +1,4 @@
-"""Tunnel scenario (thesis Sec. 5.3): elastic Kirsch check, a short creep run, bad input.
+"""Tunnel scenario (thesis Sec. 5.3): elastic Kirsch check, creep runs, strength modes, bad input.
 
 Measured at coarse resolution (Kirchberg II, seed 0, 298 grains, 0.5 mm grains at the wall),
 simulated / Kirsch (infinite plate) tangential wall stress:
@@ -83,22 +83,6 @@ def test_kirsch_k0_025_large_plate_crown(k0_025_large):
     assert k0_025_large["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
 
 
-def test_short_creep_run(tmp_path):
-    s = get("tunnel")(rock="kirchberg", resolution="coarse", options={"k0": 1.0, "t_max_s": 1e3}).run(
-        out=tmp_path, progress=False)
-    assert isinstance(s["censored"], bool)
-    assert s["lifetime_s"] >= 0
-    if s["censored"]:
-        assert s["lifetime_s"] == pytest.approx(1e3)
-    for k in ("k0", "s0_pa", "kirsch_sidewall_ratio", "kirsch_crown_ratio", "failed_contacts", "orientation",
-              "law_parameters"):
-        assert k in s
-    assert s["law_set"] == "HC-1" and s["law"] == "hillig-charles"
-    assert s["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
-    assert (tmp_path / "summary.json").exists() and (tmp_path / "curves.csv").exists()
-    assert (tmp_path / "contacts.pvd").exists()
-
-
 def test_hole_larger_than_plate():
     with pytest.raises(ParameterError, match="hole_diameter_m"):
         Tunnel(rock="kirchberg", resolution="coarse", options={"hole_diameter_m": 0.06})
@@ -107,15 +91,18 @@ def test_hole_larger_than_plate():
 
 
 def test_stop_and_resume_is_bit_identical(tmp_path):
-    """k0 = 0.25 (a few creep failures, then censored): stopping after 2 creep steps and
-    resuming gives the same lifetime, failures and final positions as one uninterrupted run."""
+    """k0 = 0.25 with a time limit of 1e21 s (coarse, seed 0: 127 creep failures in 73 creep
+    steps, then censored; without the limit it collapses at 5.8e21 s): stopping after 2 creep
+    steps and resuming gives the same lifetime, failures and final positions as one
+    uninterrupted run."""
     import numpy as np
 
     from scenarios.creep import RunInterrupted
-    opts = {"k0": 0.25, "checkpoint_every_s": 0.0}
+    opts = {"k0": 0.25, "checkpoint_every_s": 0.0, "t_max_s": 1e21}
     ref = get("tunnel")(rock="kirchberg", resolution="coarse", options=opts)
     s_ref = ref.run(out=tmp_path / "ref", progress=False)
-    assert s_ref["creep_steps"] > 2
+    print(f"\ncreep steps {s_ref['creep_steps']}, failed {s_ref['failed_contacts']}, censored {s_ref['censored']}")
+    assert s_ref["creep_steps"] > 2 and s_ref["censored"] and s_ref["lifetime_s"] == pytest.approx(1e21)
     with pytest.raises(RunInterrupted):
         get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "stop_after_creep_steps": 2}).run(
             out=tmp_path / "cut", progress=False)
@@ -144,13 +131,31 @@ def test_time_independent_k0_0_collapses_by_two_vertical_tensile_fractures(tmp_p
     assert "lifetime_s" not in s and (tmp_path / "curves.csv").exists()
 
 
-def test_k0_1_creeps_to_collapse_by_a_shear_ring(tmp_path):
+@pytest.fixture(scope="module")
+def k0_1_creep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("k0_1_creep")
+    s = get("tunnel")(rock="kirchberg", resolution="coarse", options={"k0": 1.0, "checkpoint_every_s": 0.0}).run(
+        out=out, progress=False)
+    return s, out
+
+
+def test_creep_run_writes_its_summary_and_results(k0_1_creep):
+    s, out = k0_1_creep
+    for k in ("k0", "s0_pa", "kirsch_sidewall_ratio", "kirsch_crown_ratio", "failed_contacts", "orientation",
+              "law_parameters", "lifetime_s", "censored"):
+        assert k in s
+    assert s["law_set"] == "HC-1" and s["law"] == "hillig-charles"
+    assert s["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert (out / "summary.json").exists() and (out / "curves.csv").exists()
+    assert (out / "contacts.pvd").exists()
+
+
+def test_k0_1_creeps_to_collapse_by_a_shear_ring(k0_1_creep):
     """Under the held s0 = 60 MPa, k0 = 1 (wall stress ~120 MPa, 0.6 of the UCS) the HC-1 creep
     collapses the opening only after a geologic time (coarse, seed 0: 1.8e26 s); the damage is
     a ring of mostly shear failures next to the wall with no preferred direction, unlike the
     vertical tensile fractures of k0 = 0 (docs/tunnel.md)."""
-    s = get("tunnel")(rock="kirchberg", resolution="coarse", options={"k0": 1.0, "checkpoint_every_s": 0.0}).run(
-        out=tmp_path, progress=False)
+    s = k0_1_creep[0]
     assert not s["censored"] and 1e22 < s["lifetime_s"] < 1e30  # default t_max_s 1e60: the run ends in collapse
     o = s["orientation"]
     assert o["shear_length_fraction"] > 0.7
