@@ -3,7 +3,8 @@
 Prints one JSON object on stdout. ``bytes_per_step`` is a model of the memory one step must
 move (each field read or written once per element, see ``BYTES``); the achieved bandwidth
 is that over the measured step time. The phase split times each pass alone in a serial
-kernel (zones, sub-contacts, nodes, platens + pressures).
+kernel (zones, sub-contacts, nodes, platens + pressures); ``--floor`` adds the same phases of a
+physics-free floor step (``floor_phase_times``) to set them against.
 """
 
 import json
@@ -95,8 +96,120 @@ def phase_times(model, solver, steps: int) -> dict:
     return out
 
 
+def floor_phase_times(model, steps: int) -> dict:
+    """Time per step of each phase of a *floor* step on the same model and memory order: the
+    least arithmetic and memory traffic any deformable-block step must do, to set the solver's
+    phase times against (a lower bound, never used to simulate). Phases:
+
+    - ``zones_small_strain``: linear CST stress from the displacement gradient (no rotation) and
+      its corner forces scattered onto the nodes;
+    - ``subcontacts_fixed_normal``: a linear spring on the total relative displacement along a
+      normal fixed at the reference state, force scattered onto both nodes;
+    - ``subcontacts_elastic``: the solver's contact kinematics without its strength law: tangent
+      from the current positions of the neighbouring nodes, normal gap, shear increment from the
+      relative velocity, stresses and displacements stored, force stored and scattered;
+    - ``nodes_undamped``: v += f dt / m, x += v dt, force sum cleared (no damping, supports,
+      external forces or energy account).
+
+    Run with dt = 0 so that the model's state is unchanged."""
+    m, s = model, model._solver
+    fsum = s.fsum
+    nrm = ti.Vector.field(2, float, shape=max(m.C, 1))
+
+    @ti.kernel
+    def reference_normals():
+        for c in range(m.C):
+            t = m.X[m.cnext[c]] - m.X[m.cprev[c]]
+            t = t / t.norm()
+            nrm[c] = ti.Vector([t[1], -t[0]])
+
+    @ti.kernel
+    def zones_small_strain(n: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(n):
+            for z in range(m.Z):
+                n0, n1, n2 = m.zn[z][0], m.zn[z][1], m.zn[z][2]
+                u0 = m.x[n0] - m.X[n0]
+                e1 = m.x[n1] - m.X[n1] - u0
+                e2 = m.x[n2] - m.X[n2] - u0
+                B = m.Bm[z]
+                g00 = e1[0] * B[0, 0] + e2[0] * B[1, 0]
+                g01 = e1[0] * B[0, 1] + e2[0] * B[1, 1]
+                g10 = e1[1] * B[0, 0] + e2[1] * B[1, 0]
+                g11 = e1[1] * B[0, 1] + e2[1] * B[1, 1]
+                lam, mu = m.lam[z], m.mu[z]
+                tr = lam * (g00 + g11)
+                s00, s11, s01 = tr + 2.0 * mu * g00, tr + 2.0 * mu * g11, mu * (g01 + g10)
+                A = m.area0[z]
+                f1 = -A * ti.Vector([s00 * B[0, 0] + s01 * B[0, 1], s01 * B[0, 0] + s11 * B[0, 1]])
+                f2 = -A * ti.Vector([s00 * B[1, 0] + s01 * B[1, 1], s01 * B[1, 0] + s11 * B[1, 1]])
+                fsum[n0] -= f1 + f2
+                fsum[n1] += f1
+                fsum[n2] += f2
+
+    @ti.kernel
+    def subcontacts_fixed_normal(n: ti.i32):
+        ti.loop_config(serialize=True)
+        for _ in range(n):
+            for c in range(m.C):
+                a, b = m.ca[c], m.cb[c]
+                nc = nrm[c]
+                t = ti.Vector([-nc[1], nc[0]])
+                d = (m.x[b] - m.X[b]) - (m.x[a] - m.X[a])
+                f = -(m.kn[c] * d.dot(nc) * nc + m.ks[c] * d.dot(t) * t) * m.clen[c]
+                fsum[a] -= f
+                fsum[b] += f
+
+    @ti.kernel
+    def subcontacts_elastic(n: ti.i32, dt: float):
+        ti.loop_config(serialize=True)
+        for _ in range(n):
+            for c in range(m.C):
+                a, b = m.ca[c], m.cb[c]
+                t = m.x[m.cnext[c]] - m.x[m.cprev[c]]
+                t = t / t.norm()
+                nc = ti.Vector([t[1], -t[0]])
+                d = (m.x[b] - m.X[b]) - (m.x[a] - m.X[a])
+                un = d.dot(nc) + m.gap0[c]
+                dus = (m.v[b] - m.v[a]).dot(t) * dt
+                sn, tau = m.kn[c] * un, m.tau[c] + m.ks[c] * dus
+                m.sn[c], m.tau[c], m.un[c] = sn, tau, un
+                m.us[c] += dus
+                f = -(sn * nc + tau * t) * m.clen[c]
+                m.cf[c] = f
+                fsum[a] -= f
+                fsum[b] += f
+
+    @ti.kernel
+    def nodes_undamped(n: ti.i32, dt: float):
+        ti.loop_config(serialize=True)
+        for _ in range(n):
+            for i in range(m.N):
+                v = m.v[i] + fsum[i] * (dt / m.mass[i])
+                fsum[i] = ti.Vector([0.0, 0.0])
+                m.v[i] = v
+                m.x[i] += v * dt
+
+    reference_normals()
+    state = {k: getattr(m, k).to_numpy() for k in ("sn", "tau", "un", "us", "cf")}
+    out = {}
+    for name, k, args in (("zones_small_strain", zones_small_strain, ()),
+                          ("subcontacts_fixed_normal", subcontacts_fixed_normal, ()),
+                          ("subcontacts_elastic", subcontacts_elastic, (0.0,)),
+                          ("nodes_undamped", nodes_undamped, (0.0,))):
+        k(1, *args)
+        t = time.perf_counter()
+        k(steps, *args)
+        ti.sync()
+        out[name] = (time.perf_counter() - t) / steps
+    for k, v in state.items():  # the elastic floor wrote the contact state: put it back
+        getattr(m, k).from_numpy(v)
+    fsum.fill(0.0)
+    return out
+
+
 def bench(n_grains: int, steps: int, arch="cpu", precision="f64", threads=None, parallel=None, zone_edge=None,
-          phases=True) -> dict:
+          phases=True, floor=False) -> dict:
     runtime.init(arch, precision, threads)
     t0 = time.perf_counter()
     asm, model = build_model(n_grains, zone_edge=zone_edge)
@@ -124,6 +237,14 @@ def bench(n_grains: int, steps: int, arch="cpu", precision="f64", threads=None, 
            "threads": threads or os.cpu_count(), "build_s": t_build}
     if phases:
         res["phase_time_s"] = phase_times(model, solver, max(1, min(steps, 500)))
+    if floor:
+        ft = floor_phase_times(model, max(1, min(steps, 2000)))
+        res["floor_phase_time_s"] = ft
+        fs = ft["zones_small_strain"] + ft["subcontacts_fixed_normal"] + ft["nodes_undamped"]
+        fe = ft["zones_small_strain"] + ft["subcontacts_elastic"] + ft["nodes_undamped"]
+        res["floor_step_time_s"] = fs
+        res["floor_subcontact_updates_per_s"] = model.C / fs
+        res["floor_elastic_contacts_subcontact_updates_per_s"] = model.C / fe
     return res
 
 
@@ -146,7 +267,7 @@ def main(args) -> int:
     for n in sizes:
         out.append(bench(n, args.steps, args.arch, args.precision, args.threads,
                          None if args.launch == "auto" else args.launch == "parallel", zone_edge=args.zone_edge,
-                         phases=not args.no_phases))
+                         phases=not args.no_phases, floor=args.floor))
     if args.memory:
         for o in out:
             o["machine_copy_bandwidth_gb_s"] = memory_bandwidth_gb_s()

@@ -218,6 +218,8 @@ def main(argv=None):
     b.add_argument("--no-phases", action="store_true", help="skip the per-phase timing")
     b.add_argument("--zone-edge", type=float, default=None, help="zone size d2 in m (default: fan zones)")
     b.add_argument("--memory", action="store_true", help="also measure the machine's copy bandwidth")
+    b.add_argument("--floor", action="store_true",
+                   help="also time a physics-free floor step (linear zones, springs, undamped nodes) per phase")
     b.add_argument("--json", action="store_true", help="(default) print JSON")
     b.set_defaults(func=lambda a: __import__("taichi_rock.bench", fromlist=["main"]).main(a))
     from .analysis.cli_analyse import add_parser as add_analyse

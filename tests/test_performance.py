@@ -5,7 +5,8 @@
   for bit, and each must repeat itself.
 * Grains are stored along a Hilbert curve: grains next to each other in memory are next to
   each other in the specimen.
-* ``taichi-rock bench --json`` prints one JSON object and nothing else on stdout.
+* ``taichi-rock bench --json`` prints one JSON object and nothing else on stdout; its floor
+  timing leaves the model as it was.
 * (slow) step time grows linearly with model size.
 """
 import json
@@ -86,6 +87,22 @@ def test_serial_launch_repeats_itself_bit_for_bit():
         solver.advance(1500)
         runs.append(model.positions())
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_floor_timing_leaves_the_model_state_unchanged():
+    """The floor step (``bench.floor_phase_times``) runs on the solver's own fields with dt = 0
+    and restores the contact state it wrote: the run goes on bit for bit as without it."""
+    runs = []
+    for floor in (False, True):
+        model, solver = _loaded_model(False)
+        solver.advance(800)
+        if floor:
+            ft = bench.floor_phase_times(model, 5)
+            assert set(ft) == {"zones_small_strain", "subcontacts_fixed_normal", "subcontacts_elastic",
+                               "nodes_undamped"} and min(ft.values()) > 0
+        solver.advance(800)
+        runs.append((model.positions(), solver.platen_load(0)))
+    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][1] == runs[1][1]
 
 
 def test_bench_prints_only_json_with_the_documented_keys():

@@ -81,7 +81,7 @@ def measure(sizes, parallel_from: int, main_job: bool, peer: bool) -> dict:
     for n in sizes:
         modes = [False] + ([True] if n >= parallel_from else [])
         for par in modes:
-            r = bench.bench(n, steps_for(n), parallel=par)
+            r = bench.bench(n, steps_for(n), parallel=par, floor=not par and n <= 10000)
             r["launch"] = "parallel" if par else "serial"
             res["runs"].append(r)
             print(json.dumps({k: r[k] for k in ("grains", "launch", "step_time_s", "subcontact_updates_per_s",
@@ -172,6 +172,7 @@ def markdown(res) -> str:
                       f"{peer['interactions']:,} interactions, 2 threads: **{peer['interaction_updates_per_s']:.3g}** "
                       f"interaction updates/s. Best sub-contact updates/s at 1,000-10,000 grains: {best:.3g}, "
                       f"**{best / peer['interaction_updates_per_s']:.1f} x** YADE."]
+    lines += floor_table(res)
     mj = res.get("main_job")
     if mj:
         lines += ["", f"Main job (`taichi-rock run ucs --rock coconino --render`): {mj['steps']:,} steps, "
@@ -181,6 +182,27 @@ def markdown(res) -> str:
                       f"nu {mj['poisson_ratio']:.3f}, stopped by {mj['stopped_by']}."]
     lines += ["", "![throughput](figures/throughput_vs_size.png)", "", "![phases](figures/step_breakdown.png)", ""]
     return "\n".join(lines)
+
+
+def floor_table(res) -> list:
+    """The solver's phases against the floor step's (``bench.floor_phase_times``), ns per element."""
+    rs = [r for r in res["runs"] if "floor_phase_time_s" in r and "phase_time_s" in r]
+    if not rs:
+        return []
+    lines = ["", "Solver phases against a physics-free floor step on the same model and memory order "
+                 "(`taichi-rock bench --floor`; ns per element and step, serial launch):", "",
+             "| grains | zones: solver (co-rotational) | zones: floor (small strain) | sub-contacts: solver | "
+             "sub-contacts: floor, elastic kinematics | sub-contacts: floor, fixed normal | nodes: solver | "
+             "nodes: floor (undamped) | floor step, sub-contact updates/s |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rs:
+        ph, fl = r["phase_time_s"], r["floor_phase_time_s"]
+        z, c, n = r["zones"], r["subcontacts"], r["nodes"]
+        lines.append(f"| {r['grains']:,} | {ph['zones'] / z * 1e9:.1f} | {fl['zones_small_strain'] / z * 1e9:.1f} | "
+                     f"{ph['subcontacts'] / c * 1e9:.1f} | {fl['subcontacts_elastic'] / c * 1e9:.1f} | "
+                     f"{fl['subcontacts_fixed_normal'] / c * 1e9:.1f} | {ph['nodes'] / n * 1e9:.1f} | "
+                     f"{fl['nodes_undamped'] / n * 1e9:.1f} | {r['floor_subcontact_updates_per_s']:.3g} |")
+    return lines
 
 
 def main(argv=None) -> int:
