@@ -166,10 +166,7 @@ def floor_phase_times(model, steps: int) -> dict:
         for _ in range(n):
             for c in range(m.C):
                 a, b = m.ca[c], m.cb[c]
-                t = m.x[m.cnext[c]] - m.x[m.cprev[c]]
-                t = t / t.norm()
-                nc = ti.Vector([t[1], -t[0]])
-                d = (m.x[b] - m.X[b]) - (m.x[a] - m.X[a])
+                t, nc, d = s.contact_frame(c)
                 un = d.dot(nc) + m.gap0[c]
                 dus = (m.v[b] - m.v[a]).dot(t) * dt
                 sn, tau = m.kn[c] * un, m.tau[c] + m.ks[c] * dus

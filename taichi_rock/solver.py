@@ -122,13 +122,22 @@ class Solver:
             self.zone_state(z)
 
     @ti.func
-    def contact(self, c, dt, step):
+    def contact_frame(self, c):
+        """Current unit tangent t (along the segment through the neighbouring nodes) and normal n
+        of sub-contact c, and the displacement d of its node b relative to its node a."""
         m = self.m
         a, b = m.ca[c], m.cb[c]
         t = m.x[m.cnext[c]] - m.x[m.cprev[c]]
         t = t / t.norm()
         n = ti.Vector([t[1], -t[0]])
         d = (m.x[b] - m.X[b]) - (m.x[a] - m.X[a])
+        return t, n, d
+
+    @ti.func
+    def contact(self, c, dt, step):
+        m = self.m
+        a, b = m.ca[c], m.cb[c]
+        t, n, d = self.contact_frame(c)
         un = d.dot(n) + m.gap0[c]
         dus = (m.v[b] - m.v[a]).dot(t) * dt
         kn, ks, L = m.kn[c], m.ks[c], m.clen[c]
