@@ -15,7 +15,7 @@ is not in the text). The default outline is parametric, in metres, x along the g
   weight in bending (0: the intrados meets the ground, a near-funicular arch).
 
 Defaults: crown 6 m (the thesis's "about 4 blocks" of 1.5 m across the thinnest section),
-feet 20 m, outer faces 20 m, springing 16 m: a ribbon on two abutments like the Landscape
+feet 20 m, outer faces 20 m, springing 17 m: a ribbon on two abutments like the Landscape
 Arch of the thesis's Fig. 5.1 (photograph). Sessions before 18 used the near-funicular
 ``spring_height_m = 0, end_height_m = 14``; docs/arch.md compares the two.
 
@@ -223,7 +223,7 @@ class Arch(Scenario):
                                lo_open=True, unit="m"),
         "end_height_m": Option(20.0, "height of the feet's vertical outer faces, <= height_m", 0, None,
                                lo_open=True, unit="m"),
-        "spring_height_m": Option(16.0, "height where the intrados meets the feet's vertical inner faces, "
+        "spring_height_m": Option(17.0, "height where the intrados meets the feet's vertical inner faces, "
                                        "< height_m - crown_thickness_m and below the extrados there (0: on "
                                        "the ground)", 0, None, unit="m"),
         "outline_csv": Option("", "CSV of x,y outline points in m replacing the parametric shape"),

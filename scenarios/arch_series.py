@@ -169,35 +169,43 @@ def write_doc(doc, srm, lives, pictures, a, wall, cli_times, funicular=None):
 
 NOTES = """## What does not agree, and why
 
-- **The outline is the unknown, and it decides the answers (session 18).** Stevens (1985) and
-  Fig. 5.1 are not in the text; only "132 m long, 28 m maximum height" and "about 4 blocks across
-  the thinnest section" are. Until session 17 the default was a near-funicular parabolic arch
-  whose intrados reaches the ground (`--set spring_height_m=0 --set end_height_m=14`): it carries
-  its weight in compression, moved 3.3 mm under its own weight (thesis 13.5 mm) and stood to a
-  factor of 41.6, and no outline of that family came near (session 11: nine outlines, 2.4-7.5 mm,
-  factors 27-43). The default is now a ribbon on two abutments, the shape of the Landscape Arch in
-  the thesis's photograph: the intrados springs from the feet's vertical inner faces at
-  `spring_height_m`, so the 6 m crown spans the 92 m opening as a flat, bending ribbon. The
-  springing height is a choice, made on the thesis's two numbers at its block size (table below,
-  1.5 m grains, fan zones, seed 0, the trial cap below): 16 m was nearest in both; no springing of
-  this family matches both at once (factor x displacement 137-174 mm here, 95 mm in the thesis).
-  **Over three tessellations the 16 m ribbon stands to 8.59, 13.72 and 12.72 (seeds 0, 1, 2; mean
-  11.7, 1.7 x the thesis's 7.0)** with the same dead-weight displacement (16.0, 16.2, 15.9 mm): the
-  seed-0 tessellation is the weak one, and one tessellation's factor lies -27 % to +17 % off the mean
-  (failure centroids at x = 38, 73, 65 m, y = 14-15 m: in the ribbon, not at the feet).
-  `--set outline_csv=FILE` takes a digitised outline.
+- **The outline is the unknown, and it decides the answers (sessions 18, 19).** Stevens (1985)
+  and Fig. 5.1 are not in the text; only "132 m long, 28 m maximum height" and "about 4 blocks
+  across the thinnest section" are. Until session 17 the default was a near-funicular parabolic
+  arch whose intrados reaches the ground (`--set spring_height_m=0 --set end_height_m=14`): it
+  carries its weight in compression, moved 3.3 mm under its own weight (thesis 13.5 mm) and stood
+  to a factor of 41.6, and no outline of that family came near (session 11: nine outlines,
+  2.4-7.5 mm, factors 27-43). The default is now a ribbon on two abutments, the shape of the
+  Landscape Arch in the thesis's photograph: the intrados springs from the feet's vertical inner
+  faces at `spring_height_m`, so the 6 m crown spans the 92 m opening as a flat, bending ribbon.
+  The springing height is a choice, made on the thesis's two numbers at its block size (table
+  below: 1.5 m grains, fan zones, the trial cap below). Session 18 chose 16 m on seed 0 alone.
+  Session 19 ran three tessellations (seeds 0, 1, 2) at 16, 17 and 18 m and moved the default to
+  **17 m**, the nearest to both numbers by the same rule (the larger of the two ratios to the
+  thesis, factor and displacement, smallest): 16 m: factor mean 11.7 (8.59, 13.72, 12.72) and
+  16.0 mm, 1.67 x and 1.19 x the thesis; **17 m: 9.24 (9.66, 8.84, 9.22) and 18.8 mm, 1.32 x and
+  1.39 x**; 18 m: 6.28 (6.34, 6.66, 5.84) and 22.8 mm, 0.90 x and 1.69 x. No springing of this
+  family matches both at once (factor x displacement 143-187 mm in the three-seed means, 95 mm
+  in the thesis). The 17 m ribbon also scatters least over the tessellations (-4 % to +5 % of its
+  mean; 16 m: -27 % to +17 %), and its failure starts in the ribbon (centroids of the sub-contacts
+  failed at the smallest failed factor: x = 78, 52, 71 m, y = 14-17 m), not at the feet. The
+  factor does not fall with the springing seed by seed: seed 0 stands to 8.59 at 16 m and 9.66
+  at 17 m. `--set outline_csv=FILE` takes a digitised outline.
 
-  | springing / outer faces (m) | grains | area (m^2) | dead-weight crown displacement (mm) | factor of safety [bracket] | failure centroid at the smallest failed F | SRM wall (s) |
+  | springing / outer faces (m) | grains | area (m^2) | dead-weight crown displacement (mm) | factor of safety [bracket], seed 0; seeds 1, 2; mean | failure centroid at the smallest failed F (failed sub-contacts), seed 0 | SRM wall (s) |
   |---|---|---|---|---|---|---|
   | 0 / 14 (default before session 18) | 352 | 1731 | 3.37 | 43.3 [43.31, 43.38] (the same with session 11's fixed 100,000-step cap) | x = 76 m, y = 16 m (session 11: x = 94 m, y = 11 m) | 245 |
-  | 12 / 20 | 328 | 1627 | 9.34 | 18.6 [18.56, 18.63] | x = 81 m, y = 20 m (445 sub-contacts) | 450 |
-  | **16 / 20 (default)** | 305 | 1504 | 16.0 | **8.59 [8.56, 8.63]** (seeds 1, 2: 13.72, 12.72) | x = 38 m, y = 15 m (154) | 350 (344, 334) |
+  | 12 / 20 | 328 | 1627 | 9.34 | 18.6 [18.56, 18.63] | x = 81 m, y = 20 m (445) | 450 |
+  | 16 / 20 (default in session 18) | 305 | 1504 | 16.0 (16.2, 15.9) | 8.59 [8.56, 8.63]; 13.72, 12.72; mean 11.7 | x = 38 m, y = 15 m (154) | 350 (344, 334) |
+  | **17 / 20 (default)** | 307 | 1473 | 19.0 (18.4, 18.9) | **9.66 [9.63, 9.69]; 8.84, 9.22; mean 9.24** | x = 78 m, y = 14 m (386) | 409 (383, 350) |
+  | 18 / 20 | 294 | 1443 | 22.7 (22.8, 22.8) | 6.34 [6.31, 6.38]; 6.66, 5.84; mean 6.28 | x = 53 m, y = 16 m (101) | 283 (282, 255) |
   | 19 / 20 | 298 | 1412 | 27.8 | 5.22 [5.19, 5.25] | x = 49 m, y = 16 m (72) | 340 |
   | thesis | 1209 blocks | - | about 13.5 | about 7.0 | "the thinnest part is detached" | - |
 
-  Commands: `taichi-rock run arch --srm --resolution 1.5 --set spring_height_m=S` (end height 20 m
-  is the default); the 19 m row's gravity equilibrium stopped at its 400,000-step cap at an
-  unbalanced ratio of 1.6e-5.
+  Commands: `taichi-rock run arch --srm --resolution 1.5 --set spring_height_m=S --seed N` (end
+  height 20 m is the default); the 17 and 18 m runs went two at a time on the two cores, the others
+  alone. The gravity equilibrium stopped at its 400,000-step cap at an unbalanced ratio above its
+  1e-5 target in the 19 m row (1.6e-5) and in seed 1 of 17 m (7.5e-5) and of 18 m (2.6e-5).
 - **The SRM trial cap was too short on fine meshes (found and changed in session 18).** A trial
   used to fail if it had not reached equilibrium within a fixed 100,000 steps. On the ribbon at
   1.5 m grains the stable trials near the factor need 530,000-566,000 steps (the gravity
@@ -213,29 +221,32 @@ NOTES = """## What does not agree, and why
   ~20 mm per 50,000. The near-funicular arch gives 41.59 at `coarse` and 43.34 at 1.5 m with either
   cap (its stable trials near the factor settle within ~27,000 steps at `coarse`).
 - **Resolution.** The ribbon is 6 m thick at the crown: two grains at `coarse` (3 m), four at
-  1.5 m, as the thesis has. `coarse` gives a factor of 16.8 and 13.7 mm dead weight, 1.5 m 8.59 and
-  16.0 mm (seed 0); over seeds 0, 1, 2 `coarse` gives 16.84, 14.53, 18.53 (mean 16.6; 42-77 s
-  each) and 1.5 m 8.59, 13.72, 12.72 (mean 11.7): the factor drops by a third from the quick
-  resolution to the thesis's block size, so the 1.5 m figure is the one to set beside the
-  thesis's 7.0; `coarse` is the one-minute run. The thesis's
+  1.5 m, as the thesis has. On the 17 m ribbon, over seeds 0, 1, 2, `coarse` gives factors of
+  16.47, 16.84, 15.84 (mean 16.4; 16.6, 15.8, 16.0 mm dead weight; 41-64 s each) and 1.5 m 9.66,
+  8.84, 9.22 (mean 9.24; 18.4-19.0 mm); on the 16 m ribbon `coarse` gave 16.84, 14.53, 18.53 and
+  1.5 m 8.59, 13.72, 12.72. The factor drops by 44 % (16 m: 30 %) from the quick resolution to the
+  thesis's block size, and `coarse` hardly tells the springings apart, so the 1.5 m figure is the
+  one to set beside the thesis's 7.0; `coarse` is the one-minute run. The thesis's
   0.465 m zones (`--resolution thesis`) were not run for this page. The thesis's own counts do not
   fit its outline with this code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here, so
   1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2);
   "edge length" may mean something else in UDEC's Voronoi generator.
 - **Lifetimes follow the stress level (n_I = 16).** On the near-funicular arch (factor 41.6) every
   lifetime was 4e10-3e12 times the thesis's (6.68e14 to 9.23e24 s at `coarse`), as
-  (41.6 / 7.0)^16 = 2.4e12 predicts. On the ribbon at `coarse` (table above): the two short cracks
-  land within a factor of 2.5 and 3.4 of the thesis (1.23e10 vs 3.07e10 s, 1.06e13 vs 3.15e12 s);
-  the two long ones are much shorter than the thesis's: with a0 = 45.6 mm sixteen contacts are
-  critical (K >= K_c) when creep starts and the coarse arch collapses in 8 creep steps without
-  waiting (lifetime 0 s), with 22.8 mm after 185 s. At 1.5 m grains (seed 0, one run each): the
-  16 m ribbon collapses at once with a0 = 45.6 mm as at `coarse` (0 s; 182 s wall) and lives
-  1.53e11 s with a0 = 2.28 mm (thesis 3.15e12 s; 17.0 million steps, 1,211 s wall); the 12 m
-  ribbon (factor 18.6) lives 8,939 s and 1.71e15 s (thesis 1.62e4 and 3.15e12 s; 1,138 and
-  1,203 s wall). The thesis's lifetimes lie between those of the 12 m and the 16 m ribbon, its
-  factor of safety below both: no one outline of this family gives the factor, the displacement
-  and the lifetimes of the thesis together, and the lifetimes, through n_I = 16, are the most
-  sensitive of the three to the outline.
+  (41.6 / 7.0)^16 = 2.4e12 predicts. On the 17 m ribbon at `coarse` (table above) the lifetimes
+  span 12 decades, monotone in a0, and each of the four lies within a factor of 0.004-21 of the
+  thesis's: 72 s, 1.72e5 s, 1.69e11 s and 6.69e13 s against 1.62e4, 6.55e5, 3.07e10 and
+  3.15e12 s; the curve is steeper than the thesis's (the long cracks live shorter, the short ones
+  longer). On the 16 m ribbon at `coarse` (session 18) sixteen contacts were critical (K >= K_c)
+  with a0 = 45.6 mm when creep started and the arch collapsed without waiting (0 s); 22.8, 4.56
+  and 2.28 mm gave 185 s, 1.23e10 s and 1.06e13 s. At 1.5 m grains (seed 0, one run each,
+  session 18; not rerun for 17 m): the 16 m ribbon collapses at once with a0 = 45.6 mm (0 s;
+  182 s wall) and lives 1.53e11 s with a0 = 2.28 mm (thesis 3.15e12 s; 17.0 million steps,
+  1,211 s wall); the 12 m ribbon (factor 18.6) lives 8,939 s and 1.71e15 s (thesis 1.62e4 and
+  3.15e12 s; 1,138 and 1,203 s wall). The thesis's lifetimes lie between those of the 12 m and
+  the 16 m ribbon, its factor of safety below both: no one outline of this family gives the
+  factor, the displacement and the lifetimes of the thesis together, and the lifetimes, through
+  n_I = 16, are the most sensitive of the three to the outline.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,
