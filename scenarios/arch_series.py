@@ -239,14 +239,17 @@ NOTES = """## What does not agree, and why
   3.15e12 s; the curve is steeper than the thesis's (the long cracks live shorter, the short ones
   longer). On the 16 m ribbon at `coarse` (session 18) sixteen contacts were critical (K >= K_c)
   with a0 = 45.6 mm when creep started and the arch collapsed without waiting (0 s); 22.8, 4.56
-  and 2.28 mm gave 185 s, 1.23e10 s and 1.06e13 s. At 1.5 m grains (seed 0, one run each,
-  session 18; not rerun for 17 m): the 16 m ribbon collapses at once with a0 = 45.6 mm (0 s;
-  182 s wall) and lives 1.53e11 s with a0 = 2.28 mm (thesis 3.15e12 s; 17.0 million steps,
-  1,211 s wall); the 12 m ribbon (factor 18.6) lives 8,939 s and 1.71e15 s (thesis 1.62e4 and
-  3.15e12 s; 1,138 and 1,203 s wall). The thesis's lifetimes lie between those of the 12 m and
-  the 16 m ribbon, its factor of safety below both: no one outline of this family gives the
-  factor, the displacement and the lifetimes of the thesis together, and the lifetimes, through
-  n_I = 16, are the most sensitive of the three to the outline.
+  and 2.28 mm gave 185 s, 1.23e10 s and 1.06e13 s. **At 1.5 m grains, the thesis's block size,
+  the 17 m ribbon** (seed 0, one run each, `taichi-rock run arch --lifetime --resolution 1.5 --set
+  a0_mean_m=A`, two runs at a time) lives **91 s, 1.46e4 s, 4.45e9 s and 2.47e11 s** for a0 =
+  45.6, 22.8, 4.56 and 2.28 mm (thesis 1.62e4, 6.55e5, 3.07e10, 3.15e12 s; 106-346 creep steps,
+  6.4-16.4 million mechanical steps, 410-1,021 s wall each): monotone over 9.4 decades, every one
+  shorter than the thesis's (180 x at 45.6 mm, 45 x at 22.8, 7 x at 4.56, 13 x at 2.28), although this
+  tessellation's factor of safety (9.66) is above the thesis's 7.0. In session 18 at 1.5 m the
+  16 m ribbon collapsed at once with a0 = 45.6 mm (0 s) and lived 1.53e11 s with 2.28 mm; the
+  12 m ribbon (factor 18.6) lived 8,939 s and 1.71e15 s. The lifetimes, through n_I = 16, are the
+  most sensitive of the three results to the outline, and no one outline of this family gives the
+  factor, the displacement and the lifetimes of the thesis together.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,
