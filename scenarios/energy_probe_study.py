@@ -13,7 +13,9 @@ unloading probes every ``--probe-every`` MPa on the way up and one at the peak
 * at each probe, the curve's elastic energy U_E with the probe's E_u, nu_u against the stored
   strain energy, and U_D = U_F - U_E against the solver's dissipation;
 * at the peak, U_D with the probes (E_u interpolated, held beyond the last probe) and with the
-  loading E', nu' (Eq. 3.15 as the thesis applies it).
+  loading E', nu' (Eq. 3.15 as the thesis applies it);
+* at each run's last probe, what the curves' U_D holds (``irrecoverable.unloading_budget``): the
+  solver's dissipation, energy dissipated while unloading and locked-in strain energy.
 
 Finished runs in ``--out`` are reused (the sweep resumes). ``--resolution thesis --cases
 coconino:10:0 --doc docs/energy_probes_thesis.md`` runs the same comparison at the thesis
@@ -28,7 +30,7 @@ import pathlib
 import numpy as np
 
 from taichi_rock import io
-from taichi_rock.analysis import energy
+from taichi_rock.analysis import energy, irrecoverable
 from taichi_rock.sweep import RunSpec, run_sweep
 
 CASES = (("coconino", 10, 0), ("coconino", 10, 1), ("coconino", 10, 2), ("coconino", 30, 0),
@@ -57,22 +59,6 @@ def specs(probe_every_mpa: float, resolution="coarse", cases=CASES):
                     name=f"triaxial_{r}_s3_{s3:g}_seed{seed}{suffix}") for r, s3, seed in cases]
 
 
-def released_energy(folder, summary, youngs_modulus_pa, poisson_ratio) -> list:
-    """Per probe, the elastic energy as a lab reads it off an unloading branch: the work the specimen
-    gives back along it (2D, the U_F integral run backwards, specimen gauge) plus Eq. 3.15 with the
-    loading constants at the branch's end. Not used by ``compare_with_solver``; shown beside it."""
-    u = io.read_curves(pathlib.Path(folder) / "unloading.csv")
-    s3 = summary["confining_pa"]
-    out = []
-    for i in range(len(summary.get("unload_probes", []))):
-        m = np.asarray(u["probe"]) == i
-        e1, el, s1 = (np.asarray(u[c], float)[m] for c in ("specimen_axial_strain", "lateral_strain",
-                                                           "axial_stress_pa"))
-        back = -energy.outer_work_density(e1, el, s1, s3, dimension=2)[-1]
-        out.append(float(back + energy.elastic_energy_density(s1[-1], s3, youngs_modulus_pa, poisson_ratio, 2)))
-    return out
-
-
 def evaluate(folder) -> dict:
     """The comparison figures of one finished run."""
     folder = pathlib.Path(folder)
@@ -80,15 +66,16 @@ def evaluate(folder) -> dict:
     r = energy.compare_with_solver(c, s)
     r0 = energy.compare_with_solver(c, s, unloading=False)
     k = r["probe_samples"] if "probe_samples" in r else np.array([], int)
-    area = released_energy(folder, s, r0["youngs_modulus_pa"], r0["poisson_ratio"])
+    budget = irrecoverable.unloading_budget(io.read_curves(folder / "unloading.csv"), c, s) if len(k) else []
     probes = [{"axial_stress_pa": float(r["axial_stress_pa"][i]),
-               "rel_elastic_released": float(area[j] / r["solver_elastic"][i] - 1.0),
+               "rel_elastic_released": float((b["released"] + b["elastic_end"]) / r["solver_elastic"][i] - 1.0),
+               "budget": b,
                "unloading_modulus_pa": float(p["unloading_modulus_pa"]),
                "unloading_poisson_ratio": float(p["unloading_poisson_ratio"]),
                "solver_dissipated_over_work": float(r["solver_dissipated"][i] / r["solver_work"][i]),
                "rel_elastic": float(r["rel_elastic"][i]), "rel_dissipated": float(r["rel_dissipated"][i]),
                "rel_dissipated_loading_constants": float(r0["rel_dissipated"][i])}
-              for j, (i, p) in enumerate(zip(k, s.get("unload_probes", [])))]
+              for i, p, b in zip(k, s.get("unload_probes", []), budget)]
     return {"run": folder.name, "rock": s["rock"], "confining_pa": s["confining_pa"], "seed": s["seed"],
             "peak_stress_pa": s["peak_stress_pa"], "peak_sample": int(r["peak_index"]),
             "last_probe_pa": float(r["axial_stress_pa"][k[-1]]) if len(k) else float("nan"),
@@ -147,8 +134,47 @@ def write_doc(path, rows, probe_every_mpa, resolution="coarse"):
               f"(Eq. 3.15 with E_u, nu_u); released along the branch + Eq. 3.15 at its end: median "
               f"{100 * np.median(rel_back):.2f} %, max {100 * np.max(rel_back):.2f} %. "
               f"U_D within 5 % at **{ok} of {judged}** judged probes (in brackets: not judged).", ""]
+    lines += split_section(rows)
     pathlib.Path(path).write_text("\n".join(lines))
     return n_ok, ok, judged
+
+
+def split_section(rows) -> list:
+    """The table of ``irrecoverable.unloading_budget`` at each run's last probe, and the counts."""
+    lines = ["## What the curves' U_D holds (`taichi_rock.analysis.irrecoverable`)", "",
+             "At each run's last probe (the peak or the last stable maximum before it). Shares of the solver's "
+             "dissipation D up to the probe: energy still stored there but dissipated while unloading (energy "
+             "balance; the contact counter's part in brackets) and strain energy locked in after unloading. "
+             "Irrecoverable = D + both: what a lab's U_F - U_E measures. Last two columns: U_D with the elastic "
+             "energy read off the branch (released work + Eq. 3.15 at its end).", "",
+             "| run | probe (MPa) | D / U_F | dissipated while unloading / D | locked in / D | U_D rel to D, Eq. 3.15 "
+             "E_u | same, rel to irrecoverable | U_D read off the branch, rel to D | same, rel to irrecoverable |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    n_d, n_i, n_big, n_di, n_ii, n_runs = 0, 0, 0, 0, 0, 0
+    for r in rows:
+        judged = [p for p in r["probes"] if p["solver_dissipated_over_work"] > 0.01]
+        for p in judged:
+            b = p["budget"]
+            n_big += 1
+            n_d += abs(b["curve_dissipated_released"] / b["solver_dissipated"] - 1) < 0.05
+            n_i += abs(b["curve_dissipated_released"] / b["solver_irrecoverable"] - 1) < 0.05
+        if not r["probes"]:
+            continue
+        b = r["probes"][-1]["budget"]
+        D, irr = b["solver_dissipated"], b["solver_irrecoverable"]
+        n_runs += 1
+        n_di += abs(b["curve_dissipated_released"] / D - 1) < 0.05
+        n_ii += abs(b["curve_dissipated_released"] / irr - 1) < 0.05
+        lines.append(f"| {r['run']} | {b['axial_stress_pa'] / 1e6:.1f} | {100 * D / b['solver_work']:.1f} % | "
+                     f"{100 * b['dissipated_unloading'] / D:.1f} % ({100 * b['contact_dissipated_unloading'] / D:.1f} %) | "
+                     f"{100 * b['locked_in'] / D:.1f} % | {_pc(b['curve_dissipated'] / D - 1)} | "
+                     f"{_pc(b['curve_dissipated'] / irr - 1)} | {_pc(b['curve_dissipated_released'] / D - 1)} | "
+                     f"{_pc(b['curve_dissipated_released'] / irr - 1)} |")
+    lines += ["", f"U_D read off the branch within 5 % of the solver's irrecoverable energy: **{n_ii} of {n_runs}** last "
+              f"probes, **{n_i} of {n_big}** judged probes; of the solver's dissipation alone: {n_di} of {n_runs}, "
+              f"{n_d} of {n_big}. (By the energy balance the first comparison checks the curve's work and the "
+              "solver's energy residual; the split is what it adds.)", ""]
+    return lines
 
 
 def main(argv=None):

@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from taichi_rock.analysis import cli_analyse, damage, energy, thresholds
+from taichi_rock.analysis import cli_analyse, damage, energy, irrecoverable, thresholds
 
 E3, MU = 60e9, 0.25          # 3D lab rock
 E2, NU2 = 40e9, 0.30         # apparent plane-strain constants of a 2D run
@@ -307,6 +307,71 @@ def test_unloading_constants_and_damaged_elastic_energy():
     assert en.youngs_modulus_pa == 40e9
 
 
+
+def _elastic_run_with_one_probe(locked_j_per_m3=0.0, hysteresis_j_per_m3=0.0):
+    """A plane-strain elastic triaxial curve (s3 = 10 MPa to 200 MPa) with the solver's columns
+    made of Eq. 3.15, and one unloading branch back along it whose stored energy carries a
+    constant locked-in part and, at its start only, energy that the first increment dissipates."""
+    s3, A = 10e6, 0.05 * 0.1
+    s1, e1, el, E, nu = hooke_curve(s3, 2, n=41)
+    ue = energy.elastic_energy_density(s1, s3, E, nu, 2)
+    uf = ue[0] + energy.outer_work_density(e1, el, s1, s3, dimension=2)
+    zeros = np.zeros_like(s1)
+    curves = {"axial_stress_pa": s1, "specimen_axial_strain": e1, "axial_strain": e1, "lateral_strain": el,
+              "external_work_j_per_m": uf * A, "zone_strain_energy_j_per_m": ue * A,
+              "contact_strain_energy_j_per_m": zeros, "contact_dissipated_j_per_m": zeros,
+              "damping_dissipated_j_per_m": zeros, "kinetic_energy_j_per_m": zeros}
+    back = slice(None, None, -1)
+    stored = ue[back] + locked_j_per_m3
+    stored[0] += hysteresis_j_per_m3
+    unloading = {"probe": np.zeros(len(s1), int), "axial_stress_pa": s1[back], "specimen_axial_strain": e1[back],
+                 "lateral_strain": el[back], "zone_strain_energy_j_per_m": stored * A,
+                 "contact_strain_energy_j_per_m": np.zeros(len(s1)), "contact_dissipated_j_per_m": np.zeros(len(s1))}
+    summary = {"confining_pa": s3, "options": {"width_m": 0.05, "height_m": 0.1},
+               "unload_probes": [{"from_sample": len(s1) - 1, "axial_stress_pa": s1[-1], "unloading_modulus_pa": E,
+                                  "unloading_poisson_ratio": nu, "strain_source": "specimen"}]}
+    return unloading, curves, summary, ue[-1]
+
+
+def test_unloading_budget_of_an_elastic_branch_is_exact():
+    """Exact answers: an elastic branch gives back all it stored (nothing locked in or dissipated); a
+    constant locked-in energy L and a hysteresis H in the solver's stored energy come out as L and H,
+    and the curves, which see neither, still call the state undamaged."""
+    b, = irrecoverable.unloading_budget(*_elastic_run_with_one_probe()[:3])
+    _, _, _, ue_peak = _elastic_run_with_one_probe()
+    tol = 1e-9 * ue_peak
+    assert b["released"] + b["elastic_end"] == pytest.approx(ue_peak, abs=tol)
+    assert abs(b["locked_in"]) < tol and abs(b["dissipated_unloading"]) < tol
+    assert abs(b["solver_irrecoverable"]) < tol and abs(b["curve_dissipated_released"]) < tol
+    L, H = 1e3, 2e3
+    b, = irrecoverable.unloading_budget(*_elastic_run_with_one_probe(L, H)[:3])
+    assert b["locked_in"] == pytest.approx(L, abs=tol) and b["dissipated_unloading"] == pytest.approx(H, abs=tol)
+    assert b["solver_irrecoverable"] == pytest.approx(L + H, abs=tol)
+    assert abs(b["curve_dissipated_released"]) < tol
+    u, c, s, _ = _elastic_run_with_one_probe()
+    with pytest.raises(ValueError, match="unload_probes"):
+        irrecoverable.unloading_budget(u, c, {**s, "unload_probes": []})
+
+
+def test_unloading_budget_of_the_simulated_triaxial_test(triaxial_run):
+    """Measured on this run (docs/energy.md): at the 100 MPa probe, before damage, nothing is locked in
+    (0.05 % of the work); at the last probe (336.9 MPa) the solver's dissipation D is 2.6 % of the work,
+    22.2 % of D more is stored there but dissipated while unloading (18.9 % of D by contact sliding) and
+    2.9 % of D stays locked in. U_D read off the unloading branch: -2.0 % of the irrecoverable energy,
+    +22.6 % of D."""
+    out, c, s = triaxial_run
+    from taichi_rock import io
+    budget = irrecoverable.unloading_budget(io.read_curves(out / "unloading.csv"), c, s)
+    first, last = budget[0], budget[-1]
+    assert first["axial_stress_pa"] < 0.4 * s["peak_stress_pa"]
+    assert abs(first["locked_in"]) < 2e-3 * first["solver_work"]
+    D = last["solver_dissipated"]
+    assert D > 0.01 * last["solver_work"]
+    assert 0.01 * D < last["locked_in"] < 0.1 * D
+    assert last["dissipated_unloading"] > 0.1 * D and last["contact_dissipated_unloading"] > 0.1 * D
+    assert abs(last["curve_dissipated_released"] / last["solver_irrecoverable"] - 1) < 0.05
+    assert last["curve_dissipated_released"] / D - 1 > 0.1
+
 # --------------------------------------------------------------------- command line
 def _run_cli(argv):
     import argparse
@@ -331,11 +396,14 @@ def test_cli_writes_analysis_of_a_results_folder(triaxial_run, capsys):
         summary["volumetric_reversal_stress_pa"])
     assert abs(a["solver_comparison"]["rel_work_at_peak"]) < 0.05
     assert a["solver_comparison"]["elastic_constants"] == "unloading probes"
+    budget = a["solver_comparison"]["unloading_budget"]["probes"]
+    assert len(budget) == len(summary["unload_probes"]) and budget[-1]["locked_in"] > 0
     d_eu = a["unloading"]["D_Eu"]  # damage from the unloading modulus grows on the way to the peak
     assert len(d_eu) == len(summary["unload_probes"]) and np.all(np.diff(d_eu) > 0) and 0 < d_eu[-1] < 0.2
     assert (out / "pictures" / "damage.png").stat().st_size > 0
     assert (out / "pictures" / "energy_densities.png").stat().st_size > 0
-    assert "MPa" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "MPa" in printed and "locked in" in printed
 
 
 def test_cli_analyses_a_lab_csv(tmp_path):

@@ -30,7 +30,10 @@ For a results folder the axial strain is the specimen gauge (``specimen_axial_st
 curves.csv has it; otherwise the platen strain corrected for the penalty springs between
 platens and specimen (``energy.platen_strain_per_pa``), so that strains, moduli and energies
 describe the specimen (``--no-platen-correction`` switches the correction off). Where the run
-has unloading probes, U_E uses their E_u, nu_u and ``analysis.json`` lists them with D_Eu.
+has unloading probes, U_E uses their E_u, nu_u and ``analysis.json`` lists them with D_Eu;
+with their branches (``unloading.csv``) it also gives, per probe, the split of the curves' U_D
+into the solver's dissipation, energy dissipated while unloading and locked-in strain energy
+(``irrecoverable.unloading_budget``, under ``solver_comparison.unloading_budget``).
 """
 from __future__ import annotations
 
@@ -42,7 +45,7 @@ import numpy as np
 
 from taichi_rock.params import ParameterError
 
-from . import damage, energy, thresholds
+from . import damage, energy, irrecoverable, thresholds
 
 __all__ = ["add_parser", "cmd_analyse", "load_results_folder", "load_lab_csv", "analyse", "write_outputs"]
 
@@ -298,6 +301,12 @@ def run_analysis(path, out=None, youngs_modulus_pa=None, poisson_ratio=None, pla
         comparison = energy.compare_with_solver(curves, summary, youngs_modulus_pa, poisson_ratio,
                                                 platen_correction)
         result["solver_comparison"] = _comparison_summary(comparison)
+        if summary.get("unload_probes") and (path / "unloading.csv").exists():
+            from taichi_rock import io
+            result["solver_comparison"]["unloading_budget"] = {
+                "note": "per probe, J/m^3: what the curves' U_D holds (taichi_rock.analysis.irrecoverable): "
+                        "solver_irrecoverable = solver_dissipated + dissipated_unloading + locked_in",
+                "probes": irrecoverable.unloading_budget(io.read_curves(path / "unloading.csv"), curves, summary)}
     return write_outputs(out_dir, result, series, comparison), result
 
 
@@ -324,6 +333,13 @@ def format_summary(result):
         lines.append(f"  curve vs solver at peak: work {c['rel_work_at_peak']:+.1%}, elastic "
                      f"{c['rel_elastic_at_peak']:+.1%}, dissipated {c['rel_dissipated_at_peak']:+.1%} "
                      f"(gap = {c['dissipated_gap_over_work_at_peak']:.1%} of the work)")
+        b = c.get("unloading_budget", {}).get("probes")
+        if b and b[-1]["solver_dissipated"] > 0:
+            d = b[-1]["solver_dissipated"]
+            lines.append(f"  last unloading probe ({b[-1]['axial_stress_pa'] / 1e6:.1f} MPa): of the solver's dissipation D, "
+                         f"{b[-1]['dissipated_unloading'] / d:.1%} more is dissipated while unloading and "
+                         f"{b[-1]['locked_in'] / d:.1%} stays locked in; U_D read off the branch "
+                         f"{b[-1]['curve_dissipated_released'] / b[-1]['solver_irrecoverable'] - 1:+.1%} of D + both")
     return "\n".join(lines)
 
 
