@@ -104,12 +104,14 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
         futs = {client.submit(run_one, asdict(s), None if out_root is None else str(out_root), key=f"run-{s.key()}",
                               retries=retries, pure=False): s for s in todo}
         for fut in as_completed(futs):
-            s = futs[fut]
+            s = futs.pop(fut)
             try:
                 rows[s.key()] = {"status": "ok", **fut.result()}
             except Exception as e:  # reported, not dropped
                 rows[s.key()] = {"status": "failed", "run": s.key(), "error": f"{type(e).__name__}: {e}",
                                  "traceback": "".join(traceback.format_exception_only(type(e), e))}
+            finally:  # a gathered result is kept here only: a worker lost later must not make Dask rerun it
+                fut.release()
     finally:
         if own:
             client.close()

@@ -406,6 +406,19 @@ def test_cli_writes_analysis_of_a_results_folder(triaxial_run, capsys):
     assert "MPa" in printed and "locked in" in printed
 
 
+def test_cli_keeps_the_analysis_when_the_unloading_branches_are_damaged(triaxial_run, tmp_path):
+    """An unloading.csv that lacks probes gives the reason under unloading_budget; the rest is written."""
+    import shutil
+    out, _, _ = triaxial_run
+    folder = tmp_path / "run"
+    shutil.copytree(out, folder)
+    lines = (folder / "unloading.csv").read_text().splitlines()
+    (folder / "unloading.csv").write_text("\n".join([lines[0]] + [r for r in lines[1:] if r.startswith("0,")]) + "\n")
+    assert _run_cli([str(folder)]) == 0
+    a = json.loads((folder / "analysis.json").read_text())
+    assert "no rows of probe 1" in a["solver_comparison"]["unloading_budget"]["error"]
+    assert a["solver_comparison"]["elastic_constants"] == "unloading probes"
+
 def test_cli_analyses_a_lab_csv(tmp_path):
     s, e1, el = kinked_lab_curve(axial_ratio=0.5)
     path = tmp_path / "lab.csv"

@@ -303,10 +303,14 @@ def run_analysis(path, out=None, youngs_modulus_pa=None, poisson_ratio=None, pla
         result["solver_comparison"] = _comparison_summary(comparison)
         if summary.get("unload_probes") and (path / "unloading.csv").exists():
             from taichi_rock import io
-            result["solver_comparison"]["unloading_budget"] = {
-                "note": "per probe, J/m^3: what the curves' U_D holds (taichi_rock.analysis.irrecoverable): "
-                        "solver_irrecoverable = solver_dissipated + dissipated_unloading + locked_in",
-                "probes": irrecoverable.unloading_budget(io.read_curves(path / "unloading.csv"), curves, summary)}
+            budget = {"note": "per probe, J/m^3: what the curves' U_D holds (taichi_rock.analysis.irrecoverable): "
+                              "solver_irrecoverable = solver_dissipated + dissipated_unloading + locked_in"}
+            try:
+                budget["probes"] = irrecoverable.unloading_budget(io.read_curves(path / "unloading.csv"), curves,
+                                                                  summary)
+            except (ValueError, KeyError) as e:  # a damaged unloading.csv: keep the rest of the analysis
+                budget["error"] = str(e)
+            result["solver_comparison"]["unloading_budget"] = budget
     return write_outputs(out_dir, result, series, comparison), result
 
 
