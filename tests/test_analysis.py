@@ -307,7 +307,6 @@ def test_unloading_constants_and_damaged_elastic_energy():
     assert en.youngs_modulus_pa == 40e9
 
 
-
 def _elastic_run_with_one_probe(locked_j_per_m3=0.0, hysteresis_j_per_m3=0.0):
     """A plane-strain elastic triaxial curve (s3 = 10 MPa to 200 MPa) with the solver's columns
     made of Eq. 3.15, and one unloading branch back along it whose stored energy carries a
@@ -337,8 +336,8 @@ def test_unloading_budget_of_an_elastic_branch_is_exact():
     """Exact answers: an elastic branch gives back all it stored (nothing locked in or dissipated); a
     constant locked-in energy L and a hysteresis H in the solver's stored energy come out as L and H,
     and the curves, which see neither, still call the state undamaged."""
-    b, = irrecoverable.unloading_budget(*_elastic_run_with_one_probe()[:3])
-    _, _, _, ue_peak = _elastic_run_with_one_probe()
+    u, c, s, ue_peak = _elastic_run_with_one_probe()
+    b, = irrecoverable.unloading_budget(u, c, s)
     tol = 1e-9 * ue_peak
     assert b["released"] + b["elastic_end"] == pytest.approx(ue_peak, abs=tol)
     assert abs(b["locked_in"]) < tol and abs(b["dissipated_unloading"]) < tol
@@ -348,7 +347,6 @@ def test_unloading_budget_of_an_elastic_branch_is_exact():
     assert b["locked_in"] == pytest.approx(L, abs=tol) and b["dissipated_unloading"] == pytest.approx(H, abs=tol)
     assert b["solver_irrecoverable"] == pytest.approx(L + H, abs=tol)
     assert abs(b["curve_dissipated_released"]) < tol
-    u, c, s, _ = _elastic_run_with_one_probe()
     with pytest.raises(ValueError, match="unload_probes"):
         irrecoverable.unloading_budget(u, c, {**s, "unload_probes": []})
 
@@ -371,6 +369,7 @@ def test_unloading_budget_of_the_simulated_triaxial_test(triaxial_run):
     assert last["dissipated_unloading"] > 0.1 * D and last["contact_dissipated_unloading"] > 0.1 * D
     assert abs(last["curve_dissipated_released"] / last["solver_irrecoverable"] - 1) < 0.05
     assert last["curve_dissipated_released"] / D - 1 > 0.1
+
 
 # --------------------------------------------------------------------- command line
 def _run_cli(argv):
@@ -418,6 +417,7 @@ def test_cli_keeps_the_analysis_when_the_unloading_branches_are_damaged(triaxial
     a = json.loads((folder / "analysis.json").read_text())
     assert "no rows of probe 1" in a["solver_comparison"]["unloading_budget"]["error"]
     assert a["solver_comparison"]["elastic_constants"] == "unloading probes"
+
 
 def test_cli_analyses_a_lab_csv(tmp_path):
     s, e1, el = kinked_lab_curve(axial_ratio=0.5)
