@@ -52,7 +52,7 @@ def build_model(n_grains: int, seed: int = 0, zone_edge=None, lloyd_iterations: 
 
 
 def phase_times(model, solver, steps: int) -> dict:
-    m, s = model, solver
+    m, s = model, solver.k
 
     @ti.kernel
     def zones(n: ti.i32):
@@ -112,7 +112,7 @@ def floor_phase_times(model, steps: int) -> dict:
       external forces or energy account).
 
     Run with dt = 0 so that the model's state is unchanged."""
-    m, s = model, model._solver
+    m, s = model, model._solver.k
     fsum = s.fsum
     nrm = ti.Vector.field(2, float, shape=max(m.C, 1))
 

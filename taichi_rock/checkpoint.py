@@ -13,6 +13,7 @@ from taichi.lang.field import Field
 
 from . import io
 from .params import ParameterError
+from .storage import live_shape
 
 
 def fields_of(obj) -> dict:
@@ -54,8 +55,9 @@ def load(path, objects: dict) -> dict:
                 if key not in z.files:
                     raise ParameterError(f"checkpoint {path} has no {key}: it was written by another scenario")
                 a = z[key]
-                if a.shape != f.shape and a.shape[: len(f.shape)] != tuple(f.shape):
+                shape = live_shape(f)
+                if a.shape != shape and a.shape[: len(shape)] != shape:
                     raise ParameterError(f"checkpoint {path}: {key} has shape {a.shape}, the rebuilt model "
-                                         f"{f.shape}; rock, seed, resolution or options differ from the run")
+                                         f"{shape}; rock, seed, resolution or options differ from the run")
                 f.from_numpy(a)
         return json.loads(bytes(z["__state__"]).decode())

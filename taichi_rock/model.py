@@ -14,7 +14,7 @@ import math
 import numpy as np
 import taichi as ti
 
-from . import runtime
+from . import runtime, storage
 from .loading import Loading, node_boundary_lengths
 from .params import SolverSettings
 
@@ -24,15 +24,6 @@ def _csr(n_rows: int, rows: np.ndarray, values: np.ndarray):
     ptr = np.zeros(n_rows + 1, dtype=np.int64)
     np.add.at(ptr, rows + 1, 1)
     return np.cumsum(ptr).astype(np.int32), values[order].astype(np.int32)
-
-
-def _field(dtype, n, vec=None, mat=None):
-    n = max(int(n), 1)
-    if mat:
-        return ti.Matrix.field(mat, mat, dtype=dtype, shape=n)
-    if vec:
-        return ti.Vector.field(vec, dtype=dtype, shape=n)
-    return ti.field(dtype=dtype, shape=n)
 
 
 @ti.data_oriented
@@ -65,59 +56,24 @@ class Model:
         loading.validate(assembly)
         self.assembly, self.loading, self.settings = assembly, loading, settings
         a = assembly
-        f, i = float, ti.i32
         N, Z, C = a.n_nodes, a.n_zones, a.n_subcontacts
         self.N, self.Z, self.C = N, Z, C
-        # nodes
-        self.X, self.x, self.v, self.f = (_field(f, N, 2) for _ in range(4))
-        self.mass, self.mass_real = _field(f, N), _field(f, N)
-        self.w_ext, self.d_damp = _field(f, N), _field(f, N)
-        self.fix = _field(i, N)
-        # zones
-        self.zn = ti.Vector.field(3, dtype=i, shape=max(Z, 1))
-        self.Bm, self.stress = _field(f, Z, mat=2), _field(f, Z, mat=2)
-        self.area0, self.lam, self.mu, self.szz = (_field(f, Z) for _ in range(4))
-        self.zf = _field(f, 3 * Z, 2)
-        # contacts
-        self.ca, self.cb, self.cprev, self.cnext, self.state, self.fail_step = (_field(i, C) for _ in range(6))
-        (self.clen, self.kn, self.ks, self.jt, self.coh, self.tanphi, self.jt_r, self.coh_r, self.tanphi_r,
-         self.sn, self.tau, self.un, self.us, self.d_contact) = (_field(f, C) for _ in range(14))
-        self.cf = _field(f, C, 2)
-        # gap0: initial aperture of pre-existing open microcracks [m] (added to the normal
-        # opening; taichi_rock.gap.effects, off by default); fric_soft: 1/sigma_h [1/Pa] of
-        # normal-stress-dependent friction tan(phi) / (1 + max(-sigma_n, 0) fric_soft)
-        # (asperity degradation; the rock's friction_halving_stress_pa, plus the gap effect)
-        self.gap0 = _field(f, C)
-        self.fric_soft = ti.field(f, shape=())
-        # platens
         plats = loading.platens
         pn_node = np.concatenate([p.nodes for p in plats]).astype(np.int64) if plats else np.zeros(0, np.int64)
         pn_which = np.concatenate([np.full(len(p.nodes), k) for k, p in enumerate(plats)]) if plats else \
             np.zeros(0, np.int64)
         self.P = len(pn_node)
-        self.pn_node, self.pn_which = _field(i, self.P), _field(i, self.P)
-        self.pn_len, self.pn_fn, self.pn_ft = (_field(f, self.P) for _ in range(3))
-        self.pn_force = _field(f, self.P, 2)
         self.n_platens = len(plats)
-        self.plat_level, self.plat_vel, self.plat_kp, self.plat_mu, self.plat_target, self.plat_gain, \
-            self.plat_vmax = (ti.field(f, shape=2) for _ in range(7))
-        self.plat_mode = ti.field(i, shape=2)
-        self.plat_force = ti.Vector.field(2, dtype=f, shape=2)
-        self.plat_normal = ti.Vector.field(2, dtype=f, shape=2)
-        self.plat_work = ti.field(f, shape=2)
-        # loaded segments
         seg_p = np.zeros(len(a.seg_nodes))
         for tag, p in loading.pressures.items():
             seg_p[a.seg_tag == a.tags.index(tag)] = p
         loaded = np.nonzero(np.ones(len(a.seg_nodes), bool))[0]
         self.S = len(loaded)
-        self.sg_nodes = ti.Vector.field(2, dtype=i, shape=max(self.S, 1))
-        self.sg_p = _field(f, self.S)
-        self.sg_tr = _field(f, self.S, 2)
-        self.sg_f = _field(f, self.S, 2)
-        self.gravity = ti.Vector.field(2, dtype=f, shape=())
-        self.step_count = ti.field(ti.i64, shape=())
-        self.dt = ti.field(f, shape=())
+        # the fields (see the class docstring) come from a pool shared by models of similar size
+        # (taichi_rock.storage: the step's kernels are compiled once per size, not per model)
+        self._store = storage.acquire(self, {"N": N, "Z": Z, "C": C, "P": self.P, "S": self.S}, self.n_platens)
+        for name in storage.MODEL_FIELDS:
+            setattr(self, name, getattr(self._store, name))
         # node -> element CSR
         zn = a.zone_nodes
         self.nz_ptr_np, self.nz_idx_np = _csr(N, zn.ravel(), np.arange(3 * Z))
@@ -127,10 +83,6 @@ class Model:
         sg = a.seg_nodes[loaded]
         self.ns_ptr_np, self.ns_idx_np = _csr(N, sg.ravel(), np.arange(2 * self.S))
         self.np_ptr_np, self.np_idx_np = _csr(N, pn_node, np.arange(self.P))
-        self.nz_ptr, self.nz_idx = _field(i, N + 1), _field(i, 3 * Z)
-        self.nc_ptr, self.nc_idx = _field(i, N + 1), _field(i, 2 * C)
-        self.ns_ptr, self.ns_idx = _field(i, N + 1), _field(i, 2 * self.S)
-        self.np_ptr, self.np_idx = _field(i, N + 1), _field(i, self.P)
         self._fill(a, loading, settings, pn_node, pn_which, sg, seg_p[loaded])
 
     # ------------------------------------------------------------------ build

@@ -4,6 +4,12 @@ from __future__ import annotations
 import taichi as ti
 
 _state = {"arch": None, "precision": None}
+_on_reset = []  # callbacks run when Taichi is reset (its fields and kernels are then gone)
+
+
+def on_reset(callback) -> None:
+    """Call ``callback()`` whenever ``init`` resets Taichi."""
+    _on_reset.append(callback)
 
 
 def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) -> None:
@@ -20,6 +26,8 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) 
         return
     if _state["arch"] is not None:
         ti.reset()
+        for callback in _on_reset:
+            callback()
     kw = {}
     if threads:
         kw["cpu_max_num_threads"] = int(threads)

@@ -15,15 +15,22 @@ One step (central differences, Cundall's local non-viscous damping):
 Two launch strategies share the same ``@ti.func`` bodies: ``advance_serial`` runs many
 steps inside one kernel as serial loops (small models: no launch or thread overhead);
 ``step_parallel`` runs one step as parallel top-level loops (large models).
+
+The kernels live in :class:`StepKernels`, which reads a model's pooled fields
+(``taichi_rock.storage``) and its live sizes from ``counts``: a process compiles them once per
+storage, and every model that storage serves next runs them as they are. :class:`Solver` is
+the model's driver (stepping, relaxation, health checks, energies, platen control).
 """
 
 import math
 
 import taichi as ti
 
+from . import storage
 from .laws.contact import INTACT, friction_factor, mohr_coulomb_softening, stored_energy
 from .laws.elastic import biot_strain, hooke_plane_strain, out_of_plane_stress, polar_rotation
 from .loading import SERVO
+from .storage import CONTACTS, NODES, PLATEN_NODES, PLATENS, SEGMENTS, ZONES
 
 PARALLEL_THRESHOLD_NODES = 60_000
 
@@ -33,25 +40,15 @@ class NumericalError(RuntimeError):
 
 
 @ti.data_oriented
-class Solver:
-    def __init__(self, model):
-        self.m = model
-        model._solver = self
-        s = model.settings
-        self.alpha = float(s.local_damping)
-        if s.parallel is None:
-            self.parallel = model.N >= PARALLEL_THRESHOLD_NODES
-        else:
-            self.parallel = bool(s.parallel)
-        self.energy_out = ti.field(float, shape=8)
-        # quasi-static predictor (``mark_equilibrium`` / ``predict``): the last equilibrium
-        # state and the increment it scales
-        self.x_eq, self.dx_pred = (ti.Vector.field(2, dtype=float, shape=max(model.N, 1)) for _ in range(2))
-        self.level_eq, self.dl_pred = ti.field(float, shape=2), ti.field(float, shape=2)
-        self.predictor_energy = ti.field(float, shape=())
-        # nodal sums of zone and contact forces (serial launch scatters into them; always zero
-        # between steps)
-        self.fsum = ti.Vector.field(2, dtype=float, shape=max(model.N, 1))
+class StepKernels:
+    """The step's ``@ti.func`` bodies and kernels over one storage ``m`` (its fields, live sizes
+    in ``m.counts``, local damping in ``m.damping``); built once per storage."""
+
+    def __init__(self, store):
+        self.m = store
+        self.energy_out, self.fsum = store.energy_out, store.fsum
+        self.x_eq, self.dx_pred, self.level_eq, self.dl_pred = store.x_eq, store.dx_pred, store.level_eq, store.dl_pred
+        self.predictor_energy = store.predictor_energy
 
     # ------------------------------------------------------------ per-element physics
     @ti.func
@@ -118,7 +115,7 @@ class Solver:
 
     @ti.kernel
     def update_zone_stress(self):
-        for z in range(self.m.Z):
+        for z in range(self.m.counts[ZONES]):
             self.zone_state(z)
 
     @ti.func
@@ -263,16 +260,16 @@ class Solver:
     @ti.func
     def platen_totals(self):
         m = self.m
-        for k in range(m.n_platens):
+        for k in range(m.counts[PLATENS]):
             m.plat_force[k] = ti.Vector([0.0, 0.0])
-        for p in range(m.P):
+        for p in range(m.counts[PLATEN_NODES]):
             k = m.pn_which[p]
             m.plat_force[k] += m.pn_force[p]
 
     @ti.func
     def platen_motion(self, dt):
         m = self.m
-        for k in range(m.n_platens):
+        for k in range(m.counts[PLATENS]):
             if m.plat_mode[k] == SERVO:
                 load = m.plat_force[k].dot(m.plat_normal[k])  # compressive load on the specimen
                 v = m.plat_gain[k] * (m.plat_target[k] - load)
@@ -288,18 +285,18 @@ class Solver:
         """One whole step as serial loops (inside a kernel that runs many)."""
         m = self.m
         step = ti.cast(m.step_count[None], ti.i32)
-        for z in range(m.Z):
+        for z in range(m.counts[ZONES]):
             self.zone_scatter(z)
-        for c in range(m.C):
+        for c in range(m.counts[CONTACTS]):
             self.contact(c, dt, step)
             self.fsum[m.ca[c]] -= m.cf[c]
-        for c in range(m.C):  # second pass: each node sums in the order it gathers (bit-identical)
+        for c in range(m.counts[CONTACTS]):  # second pass: each node sums in the order it gathers (bit-identical)
             self.fsum[m.cb[c]] += m.cf[c]
-        for p in range(m.P):
+        for p in range(m.counts[PLATEN_NODES]):
             self.platen_node(p, dt)
-        for s in range(m.S):
+        for s in range(m.counts[SEGMENTS]):
             self.segment(s)
-        for i in range(m.N):
+        for i in range(m.counts[NODES]):
             self.node_scattered(i, dt, alpha)
         self.platen_totals()
         self.platen_motion(dt)
@@ -308,7 +305,7 @@ class Solver:
     @ti.kernel
     def advance_serial(self, n: ti.i32):
         dt = self.m.dt[None]
-        alpha = self.alpha
+        alpha = self.m.damping[None]
         ti.loop_config(serialize=True)
         for _ in range(n):
             self.serial_step(dt, alpha)
@@ -317,7 +314,7 @@ class Solver:
     def count_failed(self):
         m = self.m
         n = 0
-        for c in range(m.C):
+        for c in range(m.counts[CONTACTS]):
             if m.state[c] != INTACT:
                 n += 1
         return n
@@ -328,9 +325,9 @@ class Solver:
         (serial loop: the same sum order on every backend and launch mode)."""
         m = self.m
         num, den = 0.0, 0.0
-        for z in range(m.Z):  # the serial step scatters: refresh the per-zone forces
+        for z in range(m.counts[ZONES]):  # the serial step scatters: refresh the per-zone forces
             self.zone(z)
-        for i in range(m.N):
+        for i in range(m.counts[NODES]):
             if m.fix[i] == 0:
                 mag = (m.mass_real[i] * m.gravity[None]).norm()
                 for q in range(m.nz_ptr[i], m.nz_ptr[i + 1]):
@@ -364,7 +361,7 @@ class Solver:
         is below ``load_floor``."""
         m = self.m
         dt = self.m.dt[None]
-        alpha = self.alpha
+        alpha = m.damping[None]
         done = 0
         ti.loop_config(serialize=True)
         for _ in range(1):
@@ -379,7 +376,7 @@ class Solver:
                     now = self.count_failed()
                 if now == failed and self.unbalanced_ratio() < ratio:
                     break
-                if m.n_platens == 2 and self.mean_platen_load() < load_floor:
+                if m.counts[PLATENS] == 2 and self.mean_platen_load() < load_floor:
                     break
                 failed = now
         return done
@@ -389,13 +386,13 @@ class Solver:
         """Zone, contact, platen and pressure forces into their per-element arrays (top-level
         loops when called at a kernel's top level: the parallel launch)."""
         m = self.m
-        for z in range(m.Z):
+        for z in range(m.counts[ZONES]):
             self.zone(z)
-        for c in range(m.C):
+        for c in range(m.counts[CONTACTS]):
             self.contact(c, dt, step)
-        for p in range(m.P):
+        for p in range(m.counts[PLATEN_NODES]):
             self.platen_node(p, dt)
-        for s in range(m.S):
+        for s in range(m.counts[SEGMENTS]):
             self.segment(s)
 
     @ti.func
@@ -407,10 +404,10 @@ class Solver:
     def step_parallel(self):
         m = self.m
         dt = m.dt[None]
-        alpha = self.alpha
+        alpha = m.damping[None]
         step = ti.cast(m.step_count[None], ti.i32)
         self.element_forces(dt, step)
-        for i in range(m.N):
+        for i in range(m.counts[NODES]):
             self.node(i, dt, alpha)
         ti.loop_config(serialize=True)
         for _ in range(1):
@@ -425,11 +422,11 @@ class Solver:
         ``take_increment``, first keep the displacement since the last mark (nodes and platens)
         as the shape that ``predict`` scales."""
         m = self.m
-        for i in range(m.N):
+        for i in range(m.counts[NODES]):
             if take_increment:
                 self.dx_pred[i] = m.x[i] - self.x_eq[i]
             self.x_eq[i] = m.x[i]
-        for k in range(m.n_platens):
+        for k in range(m.counts[PLATENS]):
             if take_increment:
                 self.dl_pred[k] = m.plat_level[k] - self.level_eq[k]
             self.level_eq[k] = m.plat_level[k]
@@ -463,10 +460,10 @@ class Solver:
         for _ in range(1):
             step = ti.cast(m.step_count[None], ti.i32)
             f_before = ti.Vector([0.0, 0.0])
-            for k in range(m.n_platens):
+            for k in range(m.counts[PLATENS]):
                 f_before[k] = m.plat_force[k].dot(m.plat_normal[k])
             booked = 0.0
-            for i in range(m.N):  # state before the jump: first halves of the trapezoids
+            for i in range(m.counts[NODES]):  # state before the jump: first halves of the trapezoids
                 du = self.jump(i, scale)
                 v = m.v[i]
                 for d in ti.static(range(2)):
@@ -481,11 +478,11 @@ class Solver:
                 m.x[i] += du
                 m.v[i] = v
             dl = ti.Vector([0.0, 0.0])
-            for k in range(m.n_platens):
+            for k in range(m.counts[PLATENS]):
                 dl[k] = scale * self.dl_pred[k]
                 m.plat_level[k] += dl[k]
             self.element_forces(dt, step)
-            for i in range(m.N):  # state after it: second halves, then at rest
+            for i in range(m.counts[NODES]):  # state after it: second halves, then at rest
                 du = self.jump(i, scale)
                 fe1 = self.external_force(i)
                 f1 = fe1 + self.internal_force(i)
@@ -499,21 +496,79 @@ class Solver:
                         m.v[i][d] = 0.0
             self.predictor_energy[None] += booked
             self.platen_totals()
-            for k in range(m.n_platens):
+            for k in range(m.counts[PLATENS]):
                 m.plat_work[k] += 0.5 * (f_before[k] + m.plat_force[k].dot(m.plat_normal[k])) * dl[k]
+
+    # ------------------------------------------------------------ diagnostics
+    @ti.kernel
+    def _energies(self):
+        m = self.m
+        for k in range(8):
+            self.energy_out[k] = 0.0
+        ti.loop_config(serialize=True)
+        for z in range(m.counts[ZONES]):
+            self.energy_out[0] += self.zone_state(z)
+        ti.loop_config(serialize=True)
+        for c in range(m.counts[CONTACTS]):
+            self.energy_out[1] += stored_energy(m.sn[c], m.tau[c], m.kn[c], m.ks[c], m.clen[c])
+            self.energy_out[2] += m.d_contact[c]
+        ti.loop_config(serialize=True)
+        for i in range(m.counts[NODES]):
+            self.energy_out[3] += 0.5 * m.mass[i] * m.v[i].norm_sqr()
+            self.energy_out[4] += m.w_ext[i]
+            self.energy_out[5] += m.d_damp[i]
+        ti.loop_config(serialize=True)
+        for p in range(m.counts[PLATEN_NODES]):
+            k = m.pn_which[p]
+            pen = m.plat_level[k] - m.x[m.pn_node[p]].dot(m.plat_normal[k])
+            if pen > 0:
+                self.energy_out[6] += 0.5 * m.plat_kp[k] * pen * pen * m.pn_len[p]
+
+
+class Solver:
+    """Drives one model: explicit steps, relaxation, health checks, energy account, platens."""
+
+    def __init__(self, model):
+        self.m = model
+        model._solver = self
+        store = model._store
+        if store.kernels is None:
+            store.kernels = StepKernels(store)
+        self.k = store.kernels
+        s = model.settings
+        self.alpha = float(s.local_damping)
+        store.damping[None] = self.alpha
+        if s.parallel is None:
+            self.parallel = model.N >= PARALLEL_THRESHOLD_NODES
+        else:
+            self.parallel = bool(s.parallel)
+        for name in storage.SOLVER_FIELDS:  # the solver's state, by name (checkpoints)
+            setattr(self, name, getattr(store, name))
+
+    def update_zone_stress(self) -> None:
+        """Fill the model's ``stress`` and ``szz`` for the current state."""
+        self.k.update_zone_stress()
+
+    def mark_equilibrium(self, take_increment: bool) -> None:
+        self.k.mark_equilibrium(int(bool(take_increment)))
+    mark_equilibrium.__doc__ = StepKernels.mark_equilibrium.__doc__
+
+    def predict(self, scale: float) -> None:
+        self.k.predict(float(scale))
+    predict.__doc__ = StepKernels.predict.__doc__
 
     def advance(self, n_steps: int) -> None:
         """Advance ``n_steps`` explicit steps."""
         n_steps = int(n_steps)
         if self.parallel:
             for _ in range(n_steps):
-                self.step_parallel()
+                self.k.step_parallel()
         else:
             chunk = int(self.m.settings.steps_per_launch)
             done = 0
             while done < n_steps:
                 k = min(chunk, n_steps - done)
-                self.advance_serial(k)
+                self.k.advance_serial(k)
                 done += k
 
     def relax(self, ratio: float, max_steps: int, chunk: int = 100, watch_failures: bool = True,
@@ -523,7 +578,7 @@ class Solver:
         mean load of two platens falls below ``load_floor`` [N/m] (a post-peak collapse that
         ends the test). Returns the number of steps taken."""
         if not self.parallel:
-            return int(self._relax_serial(float(ratio), int(max_steps), int(chunk), int(bool(watch_failures)),
+            return int(self.k._relax_serial(float(ratio), int(max_steps), int(chunk), int(bool(watch_failures)),
                                           float(load_floor)))
         done = 0
         failed = self.n_failed()
@@ -587,36 +642,11 @@ class Solver:
         c = self.m.failed_counts()
         return c["tension"] + c["shear"]
 
-    # ------------------------------------------------------------ diagnostics
-    @ti.kernel
-    def _energies(self):
-        m = self.m
-        for k in range(8):
-            self.energy_out[k] = 0.0
-        ti.loop_config(serialize=True)
-        for z in range(m.Z):
-            self.energy_out[0] += self.zone_state(z)
-        ti.loop_config(serialize=True)
-        for c in range(m.C):
-            self.energy_out[1] += stored_energy(m.sn[c], m.tau[c], m.kn[c], m.ks[c], m.clen[c])
-            self.energy_out[2] += m.d_contact[c]
-        ti.loop_config(serialize=True)
-        for i in range(m.N):
-            self.energy_out[3] += 0.5 * m.mass[i] * m.v[i].norm_sqr()
-            self.energy_out[4] += m.w_ext[i]
-            self.energy_out[5] += m.d_damp[i]
-        ti.loop_config(serialize=True)
-        for p in range(m.P):
-            k = m.pn_which[p]
-            pen = m.plat_level[k] - m.x[m.pn_node[p]].dot(m.plat_normal[k])
-            if pen > 0:
-                self.energy_out[6] += 0.5 * m.plat_kp[k] * pen * pen * m.pn_len[p]
-
     def energies(self) -> dict:
         """Energy account [J/m]: strain energy in zones and contacts, contact dissipation
         (fracture and friction), kinetic energy, external work on the nodes, damping
         dissipation; ``balance_error`` = (work - stored - dissipated - kinetic) / work."""
-        self._energies()
+        self.k._energies()
         e = self.energy_out.to_numpy()
         out = {"zone_strain": e[0], "contact_strain": e[1], "contact_dissipated": e[2], "kinetic": e[3],
                "external_work": e[4], "damping_dissipated": e[5], "platen_spring": e[6],
@@ -627,7 +657,7 @@ class Solver:
 
     def unbalanced_force_ratio(self) -> float:
         """Sum of |net nodal force| over sum of nodal force magnitudes (0 at equilibrium)."""
-        return float(self._unbalanced_kernel())
+        return float(self.k._unbalanced_kernel())
 
     # ------------------------------------------------------------ control
     def set_platen_velocity(self, k: int, v: float):

@@ -6,10 +6,13 @@ by default a local cluster of one single-threaded worker process per core; pass
 (``retries``) and, if they still fail, reported in the result table with their error, never
 silently dropped. ``resume_from`` skips runs whose ``summary.json`` already exists.
 
-Worker recycling: Taichi keeps every kernel it compiled for the rest of the process, and
-each model compiles its own (its fields are new), so a worker grows by about 20 MB and 105
-memory maps per coarse run (measured, Kirchberg). Over a long sweep that ends in a crash
-(session 20: both workers segfaulted after ~225 runs each). When a finished run reports
+Worker recycling: Taichi keeps every kernel it compiled for the rest of the process. Until
+session 22 each model compiled its own (its fields were new), so a worker grew by about 20 MB
+and 105 memory maps per coarse run, and a long sweep ended in a crash (session 20: both
+workers segfaulted after ~225 runs each). Models now share pooled storage and its kernels
+(``taichi_rock.storage``), and a worker grows only when a model of a new size class comes
+(16 coarse Brazilian runs: 211 -> 287 MB, 3 size classes; before: 244 -> 559 MB). The
+recycling stays as a guard for sweeps over many sizes. When a finished run reports
 that its worker's resident memory is above ``recycle_rss_mb`` (``RECYCLE_RSS_MB``), the
 sweep restarts that worker through its nanny (``Client.restart_workers``); a run the worker
 had already begun is run again elsewhere. Workers of a cluster given by ``scheduler`` are
@@ -49,7 +52,7 @@ class RunSpec:
             (f"_{opts}" if opts else "") + (f"_{eff}" if eff else "")
 
 
-RECYCLE_RSS_MB = 3000.0  # restart a worker whose resident memory passed this (about 115 coarse runs)
+RECYCLE_RSS_MB = 3000.0  # restart a worker whose resident memory passed this
 
 
 def resident_mb() -> float | None:
