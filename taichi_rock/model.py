@@ -29,7 +29,9 @@ def _csr(n_rows: int, rows: np.ndarray, values: np.ndarray):
 @ti.data_oriented
 class Model:
     """Taichi fields of one model. Units SI; sizes: N nodes, Z zones, C sub-contacts,
-    P platen nodes, S loaded segments.
+    P platen nodes, S loaded segments. The fields are pooled (``taichi_rock.storage``): their
+    capacity may exceed these sizes, ``to_numpy`` / ``from_numpy`` see the live rows, and they
+    belong to this model only while it exists.
 
     nodes  : X, x (N, 2) reference / current position [m]; v (N, 2) velocity [m per time unit];
              f (N, 2) net force before damping [N/m];

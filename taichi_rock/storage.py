@@ -5,9 +5,12 @@ Built with fields of its own, every model compiled every kernel again: 4-6 s of 
 coarse run (docs/performance.md), and 20 MB of kernels kept per run. Here a model's fields
 are allocated at *capacities* (its sizes rounded up to the series 2^(k/3), at most 26 % more
 than needed), the kernels read the live sizes from ``counts``, and a storage whose model no
-longer exists serves the next model of the same capacities, whose kernels (the step, and
-Taichi's own copies to and from NumPy) are then already compiled. A reused storage is zeroed
-first, so a model computes the same bits on a reused storage as on a new one.
+longer exists serves the next model that fits in it (every size within its capacity, with at
+most ``REUSE_SPARE`` = 2 times the room a storage made for that model would have), whose
+kernels (the step, and Taichi's own copies to and from NumPy) are then already compiled. So
+the seeds of one test, and a triaxial test beside a UCS test of the same specimen, share one
+storage. A reused storage is zeroed first, so a model computes the same bits on a reused
+storage as on a new one.
 
 A pooled field shows NumPy only its live rows: ``to_numpy`` returns them, ``from_numpy`` takes
 them (or a full-capacity array) and leaves the rows beyond zero. So the code outside sees the
@@ -189,7 +192,8 @@ class Store:
         self.owner = weakref.ref(owner)
 
 
-_POOL: dict = {}  # (capacities, arch, precision) -> [Store]
+_POOL: dict = {}  # (arch, precision) -> [Store]
+REUSE_SPARE = 2.0  # a storage serves a model whose sizes need capacities down to 1 / this of its own
 _LOCK = threading.Lock()  # a worker with several threads must not hand one storage out twice
 
 
@@ -200,24 +204,30 @@ def _clear():
 runtime.on_reset(_clear)
 
 
+def _fits(store, sizes: dict) -> bool:
+    """Whether ``store`` can hold a model of ``sizes`` without more than twice the spare room
+    of a storage made for it."""
+    return all(capacity(n) <= store.caps[k] <= REUSE_SPARE * capacity(n) for k, n in sizes.items())
+
+
 def acquire(owner, sizes: dict, n_platens: int) -> Store:
-    """A zeroed storage for ``owner`` with ``sizes`` (N, Z, C, P, S): a free one of the same
-    capacities if this process has one (after a garbage collection, since a model and its solver
-    refer to each other), else a new one."""
-    caps = {k: capacity(v) for k, v in sizes.items()}
+    """A zeroed storage for ``owner`` with ``sizes`` (N, Z, C, P, S): the smallest free one of
+    this process that fits (``_fits``; after a garbage collection if none is free, since a model
+    and its solver refer to each other), else a new one at ``capacity`` of each size."""
     rt = runtime.current()
-    key = (tuple(sorted(caps.items())), rt["arch"], rt["precision"])
+    key = (rt["arch"], rt["precision"])
     with _LOCK:
         stores = _POOL.setdefault(key, [])
         for attempt in range(2):
-            for s in stores:
-                if s.owner is None or s.owner() is None:
-                    s.bind(owner, sizes, n_platens)
-                    return s
-            if not stores:
+            free = [s for s in stores if (s.owner is None or s.owner() is None) and _fits(s, sizes)]
+            if free:
+                s = min(free, key=lambda st: sum(st.caps.values()))
+                s.bind(owner, sizes, n_platens)
+                return s
+            if not any(_fits(s, sizes) for s in stores):
                 break
             gc.collect()
-        s = Store(caps)
+        s = Store({k: capacity(v) for k, v in sizes.items()})
         stores.append(s)
         s.bind(owner, sizes, n_platens)
         return s

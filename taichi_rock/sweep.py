@@ -10,8 +10,8 @@ Worker recycling: Taichi keeps every kernel it compiled for the rest of the proc
 session 22 each model compiled its own (its fields were new), so a worker grew by about 20 MB
 and 105 memory maps per coarse run, and a long sweep ended in a crash (session 20: both
 workers segfaulted after ~225 runs each). Models now share pooled storage and its kernels
-(``taichi_rock.storage``), and a worker grows only when a model of a new size class comes
-(16 coarse Brazilian runs: 211 -> 287 MB, 3 size classes; before: 244 -> 559 MB). The
+(``taichi_rock.storage``), and a worker grows only when a model comes that fits none of its
+storages (16 coarse Brazilian runs: 252 -> 256 MB, one storage; before: 244 -> 559 MB). The
 recycling stays as a guard for sweeps over many sizes. When a finished run reports
 that its worker's resident memory is above ``recycle_rss_mb`` (``RECYCLE_RSS_MB``), the
 sweep restarts that worker through its nanny (``Client.restart_workers``); a run the worker

@@ -83,3 +83,25 @@ def test_a_reused_storage_starts_from_zero():
     assert not m2.w_ext.to_numpy().any() and not m2.v.to_numpy().any()
     assert not m2.state.to_numpy().any() and not m2.sn.to_numpy().any()
     assert not m2._store.fsum.to_numpy().any()
+
+
+class _Owner:
+    """Stands for a model: the pool holds its owner weakly."""
+
+
+def test_a_storage_serves_a_smaller_model_that_fits_and_no_other():
+    sizes = {"N": 5000, "Z": 4100, "C": 3900, "P": 70, "S": 90}  # no other test's size
+    first = _Owner()
+    store = storage.acquire(first, sizes, 2)
+    assert store.caps == {k: storage.capacity(n) for k, n in sizes.items()}
+    busy = storage.acquire(_Owner(), sizes, 2)  # ``first`` still exists: another storage
+    assert busy is not store
+    del first
+    smaller = {k: int(0.8 * n) for k, n in sizes.items()}
+    second = _Owner()
+    assert storage.acquire(second, smaller, 2) is store  # fits: the smallest free storage
+    assert store.x.live_rows == smaller["N"] and store.counts[storage.ZONES] == smaller["Z"]
+    del second
+    third = _Owner()
+    assert storage.acquire(third, {k: n // 3 for k, n in sizes.items()}, 2) is not store  # too much room
+    assert storage.acquire(_Owner(), {**sizes, "C": 5000}, 2) is not store  # does not fit
