@@ -226,8 +226,21 @@ NOTES = """## What does not agree, and why
   8.84, 9.22 (mean 9.24; 18.4-19.0 mm); on the 16 m ribbon `coarse` gave 16.84, 14.53, 18.53 and
   1.5 m 8.59, 13.72, 12.72. The factor drops by 44 % (16 m: 30 %) from the quick resolution to the
   thesis's block size, and `coarse` hardly tells the springings apart, so the 1.5 m figure is the
-  one to set beside the thesis's 7.0; `coarse` is the one-minute run. The thesis's
-  0.465 m zones (`--resolution thesis`) were not run for this page. The thesis's own counts do not
+  one to set beside the thesis's 7.0; `coarse` is the one-minute run. **With the thesis's 0.465 m
+  zones as well** (`taichi-rock run arch --srm --resolution thesis`, seed 0, session 22: the same
+  307 grains of 1.5 m, 32,207 zones, 19,814 nodes, 3,529 sub-contacts) the factor of safety is
+  **7.16 [7.125, 7.1875]**, against the thesis's "about 7.0" (+2 %); the same tessellation with
+  fan zones gave 9.66 (an interpretation, not isolated by a run: with fan zones a grain deforms as
+  a few stiff triangles, with 0.465 m zones it bends and concentrates stress at its contacts, as
+  the thesis's blocks do). Dead-weight crown displacement 19.2 mm (fan zones 19.0; thesis about
+  13.5); the gravity equilibrium stopped at its 400,000-step cap at an unbalanced ratio of 4.8e-5
+  (target 1e-5). Trials: F = 2, 4, 6, 7, 7.125 stable; 8, 7.5, 7.25, 7.1875 failed, each by
+  running its whole 800,000-step cap (none ran away). At the smallest failed F, 310 sub-contacts
+  failed, all in tension: 75 in the middle of the span (x = 52-79 m, y = 21.6-25.0 m: bending
+  cracks rising from the intrados at 22 m, where the ribbon is thinnest; the thesis: "the thinnest
+  part is detached"), 132 at the shoulders where the ribbon meets the feet, and 103 along the base
+  of the feet (centroid of all x = 67.7 m, y = 15.6 m; picture in
+  Pictures). 4.26 million steps, 3,443 s wall on one core with other jobs on the other. The thesis's own counts do not
   fit its outline with this code's Voronoi grains: a 1.5 m grain covers about 4.9 m^2 here, so
   1209 blocks would need about 5,900 m^2, more than the 132 m x 28 m bounding box (3,696 m^2);
   "edge length" may mean something else in UDEC's Voronoi generator.
@@ -309,6 +322,10 @@ def main(argv=None):
             shutil.copyfile(r[key], dst)
             pics.append((f"SRM {'failure at the smallest failed F' if key == 'peak' else 'trials, crack patterns'}",
                          str(dst)))
+    thesis_pic = fig / "arch_thesis_srm_peak.png"  # rendered from the session-22 run (not rerun here: ~1 h)
+    if thesis_pic.exists():
+        pics.append(("SRM failure at the smallest failed F at the thesis's resolution (0.465 m zones, seed 0)",
+                     str(thesis_pic)))
     cli_times = []
     if a.cli_times:
         cli_times = list(json.loads(pathlib.Path(a.cli_times).read_text()).items())
