@@ -30,6 +30,7 @@ KNOBS = (*calibrate.KNOBS, "creep_rate", "creep_sensitivity")
 
 # mean wall time (s) of one coarse run on this machine, one core (measured; used for the
 # up-front wall-time prediction until the cache has timings of its own)
+RECENT_RUNS = 40  # the cached runs per scenario whose wall times predict the next ones
 RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "creep-ucs": 20.0,
               "creep-cstbd": 20.0}  # creep: the creep stage only (its short-term test is a separate run)
 
@@ -141,15 +142,18 @@ class DEMSimulator:
         return runs
 
     def run_wall_s(self) -> dict:
-        """Mean wall time per scenario of the runs in the cache (the defaults where none)."""
+        """Mean wall time per scenario of the ``RECENT_RUNS`` latest runs in the cache (the
+        defaults where none): what a run costs changes with the code and the machine (session
+        22's pooled storage made coarse runs 2-4 x faster than the runs cached before it)."""
         seen = {}
         for f in (self.cache / "runs").glob("*/summary.json"):
             try:
                 s = json.loads(f.read_text())
-                seen.setdefault(s["scenario"], []).append(float(s["wall_time_s"]))
+                seen.setdefault(s["scenario"], []).append((f.stat().st_mtime, float(s["wall_time_s"])))
             except (ValueError, KeyError, OSError):
                 continue
-        return {**RUN_WALL_S, **{k: float(np.mean(v)) for k, v in seen.items()}}
+        recent = {k: [w for _, w in sorted(v)[-RECENT_RUNS:]] for k, v in seen.items()}
+        return {**RUN_WALL_S, **{k: float(np.mean(v)) for k, v in recent.items()}}
 
     def predict_wall_s(self, points, rows, workers=None, extra_points=0):
         """Wall time of the runs not yet in the cache, plus ``extra_points`` parameter sets
