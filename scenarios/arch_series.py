@@ -260,9 +260,22 @@ NOTES = """## What does not agree, and why
   shorter than the thesis's (180 x at 45.6 mm, 45 x at 22.8, 7 x at 4.56, 13 x at 2.28), although this
   tessellation's factor of safety (9.66) is above the thesis's 7.0. In session 18 at 1.5 m the
   16 m ribbon collapsed at once with a0 = 45.6 mm (0 s) and lived 1.53e11 s with 2.28 mm; the
-  12 m ribbon (factor 18.6) lived 8,939 s and 1.71e15 s. The lifetimes, through n_I = 16, are the
-  most sensitive of the three results to the outline, and no one outline of this family gives the
-  factor, the displacement and the lifetimes of the thesis together.
+  12 m ribbon (factor 18.6) lived 8,939 s and 1.71e15 s. **At the thesis's resolution (0.465 m
+  zones, seed 0, session 22; `taichi-rock run arch --lifetime --resolution thesis --set
+  a0_mean_m=A`)** the two long-crack arches do not wait: creep starts with 369 (a0 = 45.6 mm) and
+  135 (22.8 mm) sub-contacts already critical (K >= K_c), and failures cascade with no time
+  passing: a0 = 45.6 mm collapsed after 0.058 s (thesis 1.62e4 s; 50 creep steps, 3.4 million
+  steps, 2,307 s wall; 1,828 of 3,529 sub-contacts failed, 968 in tension; crown 19.2 -> 80.4 mm),
+  and a0 = 22.8 mm was still falling apart at t = 0.086 s when this page was written (73 creep
+  steps, 4.7 million steps, about 3,600 s wall; 1,132 failed; crown 96.8 mm; thesis 6.55e5 s). Two
+  differences from the thesis that may explain it (neither isolated by a run): the sub-contacts at
+  0.465 m zones average 0.32 m here, against the thesis's 0.465 m contacts, so the mean a0 held at
+  45.6 mm gives a crack ratio C = 0.285 instead of its 0.196; and the finer zones concentrate
+  tension at the contacts (at F = 7.16 the peak contact tension is about J_T / F = 16 / 7.16 = 2.2
+  MPa, where a crack longer than (K_Ic / 2.2 MPa)^2 / pi = 23 mm is critical at once). The runs
+  checkpoint every 300 s and continue with `--resume DIR`. The lifetimes, through n_I = 16, are
+  the most sensitive of the three results to the outline, and no one outline of this family gives
+  the factor, the displacement and the lifetimes of the thesis together.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,
