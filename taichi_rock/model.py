@@ -45,7 +45,12 @@ class Model:
              jt, coh, tanphi, jt_r, coh_r, tanphi_r strengths [Pa]; state (C) 0/1/2;
              fail_step (C) step of failure (-1 intact); sn, tau (C) stresses [Pa];
              un (C) normal displacement [m]; us (C) accumulated shear displacement [m];
-             cf (C, 2) force on node b [N/m]; d_contact (C) dissipated energy [J/m]
+             cf (C, 2) force on node b [N/m]; d_contact (C) dissipated energy [J/m];
+             gap0 (C) initial aperture of pre-existing open microcracks [m], added to the
+             normal opening (taichi_rock.gap.effects, off by default); fric_soft () 1/sigma_h
+             [1/Pa] of normal-stress-dependent friction tan(phi) / (1 + max(-sigma_n, 0)
+             fric_soft) (asperity degradation: the rock's friction_halving_stress_pa, plus
+             the gap effect)
     platens: pn_node, pn_which (P); pn_len [m]; pn_fn, pn_ft [N/m]; pn_force (P, 2);
              plat_level, plat_vel, plat_kp, plat_mu, plat_mode, plat_target (2);
              plat_force (2, 2) total force on the specimen [N/m]; plat_normal (2, 2)

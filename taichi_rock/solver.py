@@ -46,9 +46,8 @@ class StepKernels:
 
     def __init__(self, store):
         self.m = store
-        self.energy_out, self.fsum = store.energy_out, store.fsum
-        self.x_eq, self.dx_pred, self.level_eq, self.dl_pred = store.x_eq, store.dx_pred, store.level_eq, store.dl_pred
-        self.predictor_energy = store.predictor_energy
+        for name in storage.SOLVER_FIELDS:  # the solver's state (nodal force sums, predictor, energies)
+            setattr(self, name, getattr(store, name))
 
     # ------------------------------------------------------------ per-element physics
     @ti.func
