@@ -219,7 +219,7 @@ def acquire(owner, sizes: dict, n_platens: int) -> Store:
     with _LOCK:
         stores = _POOL.setdefault(key, [])
         for attempt in range(2):
-            free = [s for s in stores if (s.owner is None or s.owner() is None) and _fits(s, sizes)]
+            free = [s for s in stores if s.owner() is None and _fits(s, sizes)]
             if free:
                 s = min(free, key=lambda st: sum(st.caps.values()))
                 s.bind(owner, sizes, n_platens)
