@@ -276,6 +276,44 @@ NOTES = """## What does not agree, and why
   checkpoint every 300 s and continue with `--resume DIR`. The lifetimes, through n_I = 16, are
   the most sensitive of the three results to the outline, and no one outline of this family gives
   the factor, the displacement and the lifetimes of the thesis together.
+- **Which stress intensity (session 23).** Eq. 4.6 as printed reads K_Ii = sigma_mi sqrt(pi a_i
+  / 2) sin^2 beta_i, and Sec. 5.2.3 K_Ii = sigma_i sqrt(pi a_i / 2): in both places a 2 stands
+  under the root, as in Tada et al.'s formula for a crack through the middle of the contact, whose
+  half-length is a_i / 2. SPEC-NOTES reconstructs K_Ii = sigma_i sqrt(pi a_i) by analogy, and this
+  code uses that by default (every figure above). `--set law_overrides=K_crack_length_factor=0.5`
+  gives the printed form: K is lower by sqrt(2), a crack must be twice as long to be critical, and
+  under frozen stress a contact lives at least 2^(n_I / 2) = 256 x longer (`tests/test_creep.py`).
+  Measured with it (seed 0; `taichi-rock run arch --lifetime --resolution R --set a0_mean_m=A
+  --set law_overrides=K_crack_length_factor=0.5`), a0 = 45.6, 22.8, 4.56, 2.28 mm, against the
+  default and the thesis (1.62e4, 6.55e5, 3.07e10, 3.15e12 s):
+  - `coarse`: 1.24e5, 6.56e7, 1.25e14 and 1.48e17 s (default 72 s, 1.72e5, 1.69e11, 6.69e13 s;
+    58-148 s wall each): 7.6 to 4.7e4 x the thesis's;
+  - 1.5 m grains: **1,120 s, 7.80e6, 4.27e11 and 1.40e14 s** (default 91 s, 1.46e4, 4.45e9,
+    2.47e11 s; 259-350 creep steps, 808-1,067 s wall each, two at a time): 0.07, 12, 14 and 44 x
+    the thesis's, against 0.006, 0.02, 0.14 and 0.08 x with the default. The mean distance from
+    the thesis in decades falls from 1.46 to 1.26. At 45.6 mm the gain is only 12 x, not 256 x:
+    the default's run fails 427 sub-contacts at t = 0, so its arch is falling before any time
+    passes, and the printed form's 66;
+  - thesis resolution, a0 = 45.6 mm: 176 sub-contacts fail in the first creep step (default: 369)
+    and the failures still cascade with no time passing: 572 had failed at t = 0 after 627 s wall,
+    where I stopped the run (the default's run failed 1,815 at t = 0 and collapsed at 0.058 s).
+  - what is critical when creep starts at the thesis resolution (stresses of the creep-start
+    snapshot `vtu/snap_0000_contacts.vtu` of the default 45.6 mm run, a0 redrawn 200 times; these
+    counts reproduce the first creep steps' 369, 176 and 135 within 6 %): at a0 = 45.6 mm 350
+    sub-contacts with the default, 112 of them by K_I >= K_Ic and the rest by K_II >= K_IIc; the
+    printed form 174 (75 by K_I). The Mode-II ones rest on the assumed K_IIc = 0.502 MPa m^0.5
+    (the thesis gives no Coconino value for its Charles set), and 92 % of them are in compression,
+    where a real crack's faces would be closed. With K_IIc = 0.95 (the thesis's UDEC value) 156
+    (default) and 86 (printed) would be critical, with 1.58 (Ko 2008) 116 and 75. At 22.8 mm: 138
+    (66 by K_I), printed 62 (39). So even without the Mode-II ones, tens of contacts are critical in
+    tension before any time passes: the normal stress of a sub-contact reaches 6.2 MPa in tension
+    (36 above 3 MPa, 173 above 1 MPa; J_T = 16 MPa), and at 6.2 MPa a crack longer than (K_Ic /
+    6.2 MPa)^2 / pi = 2.9 mm is critical (5.8 mm with the printed form).
+
+  The printed form moves the long-crack lifetimes towards the thesis's and the short-crack ones
+  away from it: the curve gets steeper (11.1 decades from 45.6 to 2.28 mm at 1.5 m, default 9.4,
+  thesis 8.3). Neither reading gives the thesis's four lifetimes at any resolution tried, so the
+  default stays, and the option is there to compare.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,

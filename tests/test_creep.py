@@ -45,6 +45,20 @@ def test_charles_tension_lifetime_matches_quadrature(pair, sigma):
     assert res["lifetime_s"] == pytest.approx(exact, rel=0.01)
 
 
+def test_centre_crack_stress_intensity_is_the_thesis_eq_4_6(pair):
+    """K = s sqrt(pi a / 2) (K_crack_length_factor 0.5, Eq. 4.6 as printed): the lifetime of the
+    quadrature with both toughnesses times sqrt(2), and at least 2^(n/2) = 256 x the default's."""
+    import dataclasses
+    centre = dataclasses.replace(CHARLES, K_crack_length_factor=0.5)
+    res = lifetime(pair, 6e6, centre)
+    exact = theory.charles_tension_lifetime(6e6, L_SUB, A0, 1e-4, 16.0, 0.6e6 * np.sqrt(2.0), JT)
+    full = theory.charles_tension_lifetime(6e6, L_SUB, A0, 1e-4, 16.0, 0.6e6, JT)
+    print(f"\ncentre crack at 6 MPa: simulated {res['lifetime_s']:.5e} s, theory {exact:.5e} s, "
+          f"full-length crack {full:.5e} s")
+    assert res["lifetime_s"] == pytest.approx(exact, rel=0.01)
+    assert exact / full >= 2.0 ** 8 * (1 - 1e-9)  # K^-n: 2^(n/2), more if the crack must grow further
+
+
 def test_charles_lifetimes_span_six_decades():
     t = [theory.charles_tension_lifetime(s, L_SUB, A0, 1e-4, 16.0, 0.6e6, JT) for s in (4e6, 12e6)]
     assert np.log10(t[0] / t[1]) > 6
@@ -70,6 +84,8 @@ def test_bad_law_parameters():
         CharlesParams(1e-4, 0.0, 1e-4, 16, 0.6e6, 0.6e6, initial_crack_length_m=1e-4)
     with pytest.raises(ParameterError, match="exactly one"):
         CharlesParams(1e-4, 16, 1e-4, 16, 0.6e6, 0.6e6)
+    with pytest.raises(ParameterError, match="K_crack_length_factor"):
+        CharlesParams(1e-4, 16, 1e-4, 16, 0.6e6, 0.6e6, initial_crack_length_m=1e-4, K_crack_length_factor=0.0)
     with pytest.raises(ParameterError, match="beta_2t_per_pa"):
         HilligCharlesParams(1e-5, -1.0, 1e-5, 1e-6)
 
