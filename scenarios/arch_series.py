@@ -266,8 +266,10 @@ NOTES = """## What does not agree, and why
   135 (22.8 mm) sub-contacts already critical (K >= K_c), and failures cascade with no time
   passing: a0 = 45.6 mm collapsed after 0.058 s (thesis 1.62e4 s; 50 creep steps, 3.4 million
   steps, 2,307 s wall; 1,828 of 3,529 sub-contacts failed, 968 in tension; crown 19.2 -> 80.4 mm),
-  and a0 = 22.8 mm was still falling apart at t = 0.086 s when this page was written (73 creep
-  steps, 4.7 million steps, about 3,600 s wall; 1,132 failed; crown 96.8 mm; thesis 6.55e5 s). Two
+  and a0 = 22.8 mm collapsed after **1.52 s** (thesis 6.55e5 s; 148 creep steps, 9.2 million
+  steps, run in three segments over sessions 22-23 with `--resume`, about 2 h of wall beside
+  other runs; 1,401 failed, 848 in tension; the crown moved 19.4 -> 192 mm, the run-away limit of
+  10 x its creep-start value, after falling apart slowly from t = 0). Two
   differences from the thesis that may explain it (neither isolated by a run): the sub-contacts at
   0.465 m zones average 0.32 m here, against the thesis's 0.465 m contacts, so the mean a0 held at
   45.6 mm gives a crack ratio C = 0.285 instead of its 0.196; and the finer zones concentrate
@@ -296,7 +298,13 @@ NOTES = """## What does not agree, and why
     passes, and the printed form's 66;
   - thesis resolution, a0 = 45.6 mm: 176 sub-contacts fail in the first creep step (default: 369)
     and the failures still cascade with no time passing: 572 had failed at t = 0 after 627 s wall,
-    where I stopped the run (the default's run failed 1,815 at t = 0 and collapsed at 0.058 s).
+    where I stopped the run (the default's run failed 1,815 at t = 0 and collapsed at 0.058 s);
+  - thesis resolution, a0 = 22.8 mm: 55 sub-contacts fail in the first creep step (default: 135)
+    and 254 at t = 0; then the arch goes on failing with time passing, unlike the default's
+    (which collapsed after 1.52 s): when I stopped the run after 3,433 s wall it stood at
+    t = 50.7 s with 606 failed and the crown at 54.3 mm (run-away limit 194 mm; thesis lifetime
+    6.55e5 s). It checkpoints every 300 s: `taichi-rock run arch --resume
+    results/arch_centre/thesis_a0_0.0228` continues it (the folder exists on this machine only).
   - what is critical when creep starts at the thesis resolution (stresses of the creep-start
     snapshot `vtu/snap_0000_contacts.vtu` of the default 45.6 mm run, a0 redrawn 200 times; these
     counts reproduce the first creep steps' 369, 176 and 135 within 6 %): at a0 = 45.6 mm 350
