@@ -309,8 +309,9 @@ NOTES = """## What does not agree, and why
     snapshot `vtu/snap_0000_contacts.vtu` of the default 45.6 mm run, a0 redrawn 200 times; these
     counts reproduce the first creep steps' 369, 176 and 135 within 6 %): at a0 = 45.6 mm 350
     sub-contacts with the default, 112 of them by K_I >= K_Ic and the rest by K_II >= K_IIc; the
-    printed form 174 (75 by K_I). The Mode-II ones rest on the assumed K_IIc = 0.502 MPa m^0.5
-    (the thesis gives no Coconino value for its Charles set), and 92 % of them are in compression,
+    printed form 174 (75 by K_I). The Mode-II ones rest on K_IIc = 0.502 MPa m^0.5, Lee's lab
+    value assumed for the contacts (the thesis's Charles set states none), and 92 % of them are in
+    compression,
     where a real crack's faces would be closed. With K_IIc = 0.95 (the thesis's UDEC value) 156
     (default) and 86 (printed) would be critical, with 1.58 (Ko 2008) 116 and 75. At 22.8 mm: 138
     (66 by K_I), printed 62 (39). So even without the Mode-II ones, tens of contacts are critical in
