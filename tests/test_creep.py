@@ -1,5 +1,7 @@
 """Subcritical crack growth at a single contact under constant stress: simulated lifetime
 against the closed form (Hillig-Charles) and quadrature (Charles) of taichi_rock.theory."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -48,7 +50,6 @@ def test_charles_tension_lifetime_matches_quadrature(pair, sigma):
 def test_centre_crack_stress_intensity_is_the_thesis_eq_4_6(pair):
     """K = s sqrt(pi a / 2) (K_crack_length_factor 0.5, Eq. 4.6 as printed): the lifetime of the
     quadrature with both toughnesses times sqrt(2), and at least 2^(n/2) = 256 x the default's."""
-    import dataclasses
     centre = dataclasses.replace(CHARLES, K_crack_length_factor=0.5)
     res = lifetime(pair, 6e6, centre)
     exact = theory.charles_tension_lifetime(6e6, L_SUB, A0, 1e-4, 16.0, 0.6e6 * np.sqrt(2.0), JT)

@@ -30,9 +30,9 @@ KNOBS = (*calibrate.KNOBS, "creep_rate", "creep_sensitivity")
 
 # mean wall time (s) of one coarse run on this machine, one core (measured; used for the
 # up-front wall-time prediction until the cache has timings of its own)
-RECENT_RUNS = 40  # the cached runs per scenario whose wall times predict the next ones
 RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "creep-ucs": 20.0,
               "creep-cstbd": 20.0}  # creep: the creep stage only (its short-term test is a separate run)
+RECENT_RUNS = 40  # the cached runs per scenario whose wall times predict the next ones
 
 
 # a creep run that fails within its first second of creep failed on loading: the lab cannot time
