@@ -40,7 +40,13 @@ class CharlesParams:
     K = stress sqrt(pi f a): 1 (default; SPEC-NOTES' reconstruction, kept for every result up to
     session 22) or 0.5 (Eq. 4.6 as printed, sqrt(pi a_i / 2): a crack of length a_i through the
     middle of the contact, whose half-length a_i / 2 enters Tada et al.'s formula). Since K only
-    appears as K / K_c, f = 0.5 is the same as both toughnesses times sqrt(2)."""
+    appears as K / K_c, f = 0.5 is the same as both toughnesses times sqrt(2).
+
+    ``mixed_mode_inclination`` m: 0 (default) takes K_I and K_II from the contact's own normal
+    and shear stresses; 1 is Eq. 4.6 as printed, Tada's crack inclined at beta to a uniaxial
+    stress sigma_m = |F| / (L - a): for a contact in tension and shear both K are the default's
+    times sin(beta) = F_n / |F| (``laws.subcritical``). Eq. 4.6 and Sec. 5.2.3 together, as
+    printed, are f = 0.5 with m = 1."""
     A_I_m_per_s: float
     n_I: float
     A_II_m_per_s: float
@@ -50,6 +56,7 @@ class CharlesParams:
     initial_crack_ratio_C: float | None = None
     initial_crack_length_m: float | None = None
     K_crack_length_factor: float = 1.0
+    mixed_mode_inclination: float = 0.0
     law = "charles"
 
     def __post_init__(self):
@@ -60,6 +67,9 @@ class CharlesParams:
         for k in ("K_Ic_pa_sqrt_m", "K_IIc_pa_sqrt_m"):
             _check_range(k, getattr(self, k), 0, None, lo_open=True, unit="Pa m^0.5")
         _check_range("K_crack_length_factor", self.K_crack_length_factor, 0, 1, lo_open=True)
+        if self.mixed_mode_inclination not in (0, 1):
+            raise ParameterError(f"mixed_mode_inclination = {self.mixed_mode_inclination!r} is not valid; valid: "
+                                 f"0 (K from the contact's normal and shear stresses) or 1 (Eq. 4.6 as printed)")
         if (self.initial_crack_ratio_C is None) == (self.initial_crack_length_m is None):
             raise ParameterError("give exactly one of initial_crack_ratio_C (a0 ~ U(0, C L)) and "
                                  "initial_crack_length_m")
@@ -165,7 +175,7 @@ class Creep:
         m = self.m
         return charles_velocity(a, m.clen[c], m.sn[c], m.tau[c], self.law.A_I_m_per_s, self.law.n_I, self.law.K_Ic_pa_sqrt_m,
                                 self.law.A_II_m_per_s, self.law.n_II, self.law.K_IIc_pa_sqrt_m,
-                                self.law.K_crack_length_factor)
+                                self.law.K_crack_length_factor, self.law.mixed_mode_inclination)
 
     @ti.func
     def _time_to(self, c, a, af):
@@ -203,7 +213,8 @@ class Creep:
                 if v > 0:
                     af = charles_failure_length(a, m.clen[c], self.a0[c], m.sn[c], m.tau[c], self.jt0[c],
                                                 self.coh0[c], self._tanphi(c), self.law.K_Ic_pa_sqrt_m,
-                                                self.law.K_IIc_pa_sqrt_m, self.law.K_crack_length_factor)
+                                                self.law.K_IIc_pa_sqrt_m, self.law.K_crack_length_factor,
+                                                self.law.mixed_mode_inclination)
                     t = 0.0
                     if af > a * (1 + 1e-12):
                         t = self._time_to(c, a, af)
@@ -236,7 +247,8 @@ class Creep:
                 m.jt[c] = self.jt0[c] * keep
                 m.coh[c] = self.coh0[c] * keep
                 r = charles_margin(a, L, self.a0[c], m.sn[c], m.tau[c], self.jt0[c], self.coh0[c], self._tanphi(c),
-                                   self.law.K_Ic_pa_sqrt_m, self.law.K_IIc_pa_sqrt_m, self.law.K_crack_length_factor)
+                                   self.law.K_Ic_pa_sqrt_m, self.law.K_IIc_pa_sqrt_m, self.law.K_crack_length_factor,
+                                   self.law.mixed_mode_inclination)
                 if r >= 1.0 - 1e-6:  # toughness or strength criterion met (Eq. 4.7): the contact fails
                     self._fail(c, TENSION if m.sn[c] > 0 else SHEAR, t_end)
 

@@ -2,8 +2,11 @@
 against the closed form (Hillig-Charles) and quadrature (Charles) of taichi_rock.theory."""
 import dataclasses
 
+import math
+
 import numpy as np
 import pytest
+import taichi as ti
 
 from taichi_rock import theory
 from taichi_rock.creep import CharlesParams, Creep, HilligCharlesParams, run_to_failure
@@ -11,7 +14,8 @@ from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
-from helpers import rock, two_squares
+from taichi_rock.laws.subcritical import charles_stress_intensities
+from helpers import fixed_model, rock, set_positions, two_squares
 
 JT, L_SUB, A0 = 15e6, 0.005, 2e-4
 CHARLES = CharlesParams(1e-4, 16.0, 1e-4, 16.0, 0.6e6, 0.6e6, initial_crack_length_m=A0)
@@ -60,6 +64,68 @@ def test_centre_crack_stress_intensity_is_the_thesis_eq_4_6(pair):
     assert exact / full >= 2.0 ** 8 * (1 - 1e-9)  # K^-n: 2^(n/2), more if the crack must grow further
 
 
+@ti.kernel
+def _stress_intensities(a: ti.f64, L: ti.f64, s: ti.f64, tau: ti.f64, f: ti.f64, m: ti.f64) -> ti.types.vector(2, ti.f64):
+    kI, kII = charles_stress_intensities(a, L, s, tau, f, m)
+    return ti.Vector([kI, kII])
+
+
+@pytest.mark.parametrize("s,tau", [(3e6, 0.0), (3e6, 4e6), (1e6, -5e6), (-2e6, 3e6), (0.0, 3e6)])
+def test_mixed_mode_inclination_is_eq_4_6_as_printed(s, tau):
+    """m = 1: Tada's inclined crack under sigma_m = |F| / (L - a) at beta, sin(beta) = F_n / |F|
+    (Eq. 4.6) in tension and shear; Eq. 4.4's pure Mode II in compression; m = 0: the contact's
+    own stresses (SPEC-NOTES)."""
+    a, L, f = 1e-3, 5e-3, 0.5
+    root, lig = math.sqrt(math.pi * f * a), L / (L - a)
+    k0 = _stress_intensities(a, L, s, tau, f, 0.0)
+    assert k0[0] == pytest.approx(max(s, 0.0) * lig * root, rel=1e-13)
+    assert k0[1] == pytest.approx(abs(tau) * lig * root, rel=1e-13)
+    k1 = _stress_intensities(a, L, s, tau, f, 1.0)
+    if s > 0:
+        sigma_m, beta = math.hypot(s, tau) * lig, math.atan2(s, abs(tau))
+        assert k1[0] == pytest.approx(sigma_m * root * math.sin(beta) ** 2, rel=1e-13)
+        assert k1[1] == pytest.approx(sigma_m * root * math.sin(beta) * math.cos(beta), rel=1e-13, abs=1e-9)
+    else:
+        assert k1[0] == 0.0 and k1[1] == pytest.approx(abs(tau) * lig * root, rel=1e-13)
+
+
+def test_mixed_mode_inclination_lifetime_under_tension_and_shear():
+    """A contact held at tension s and shear tau, failing by its strength (toughness out of
+    reach): Eq. 4.6's form grows the crack sin(beta)^-n times slower, so it lives exactly
+    (|F| / F_n)^n times longer; pure tension lives as long with either form."""
+    kn, ks, jt = 1e13, 5e12, 5e6
+    asm = two_squares(rock(kn=kn, ks=ks, jt=jt, c=10e6, phi=30.0), size=0.01)
+    right = asm.node_grain == 1
+    n = 8.0
+
+    def held(s, tau, m):
+        model, solver = fixed_model(asm)
+        x = asm.node_ref.copy()
+        x[right, 0] += s / kn
+        set_positions(model, x)
+        if tau:
+            v = np.zeros_like(x)
+            v[right, 1] = tau / ks / 100
+            model.v.from_numpy(v)
+            solver.advance(100)
+            model.v.from_numpy(np.zeros_like(x))
+        solver.advance(1)
+        stress = model.sn.to_numpy()[: model.C], model.tau.to_numpy()[: model.C]
+        law = CharlesParams(1e-4, n, 1e-4, n, 1e6, 1e6, initial_crack_length_m=A0, mixed_mode_inclination=m)
+        res = run_to_failure(solver, Creep(model, law), lambda s_, c: s_.m.failed_counts()["intact"] == 0,
+                             t_max=1e30, relax_steps=10)
+        return res, stress
+
+    for tau in (0.0, 2e6):
+        (r0, (sn, tn)), (r1, _) = held(3e6, tau, 0), held(3e6, tau, 1)
+        assert not r0["censored"] and not r1["censored"]
+        assert sn == pytest.approx(3e6, rel=1e-9) and np.abs(tn) == pytest.approx(tau, rel=1e-6, abs=1e-3)
+        expected = (math.hypot(sn[0], tn[0]) / sn[0]) ** n
+        print(f"\ntau = {tau / 1e6:g} MPa: lifetime {r0['lifetime_s']:.6e} s (m = 0), {r1['lifetime_s']:.6e} s "
+              f"(m = 1), ratio {r1['lifetime_s'] / r0['lifetime_s']:.6f}, (|F|/F_n)^n = {expected:.6f}")
+        assert r1["lifetime_s"] / r0["lifetime_s"] == pytest.approx(expected, rel=1e-3)
+
+
 def test_charles_lifetimes_span_six_decades():
     t = [theory.charles_tension_lifetime(s, L_SUB, A0, 1e-4, 16.0, 0.6e6, JT) for s in (4e6, 12e6)]
     assert np.log10(t[0] / t[1]) > 6
@@ -87,6 +153,8 @@ def test_bad_law_parameters():
         CharlesParams(1e-4, 16, 1e-4, 16, 0.6e6, 0.6e6)
     with pytest.raises(ParameterError, match="K_crack_length_factor"):
         CharlesParams(1e-4, 16, 1e-4, 16, 0.6e6, 0.6e6, initial_crack_length_m=1e-4, K_crack_length_factor=0.0)
+    with pytest.raises(ParameterError, match="mixed_mode_inclination = 0.5 is not valid"):
+        CharlesParams(1e-4, 16, 1e-4, 16, 0.6e6, 0.6e6, initial_crack_length_m=1e-4, mixed_mode_inclination=0.5)
     with pytest.raises(ParameterError, match="beta_2t_per_pa"):
         HilligCharlesParams(1e-5, -1.0, 1e-5, 1e-6)
 
