@@ -323,6 +323,53 @@ NOTES = """## What does not agree, and why
   away from it: the curve gets steeper (11.1 decades from 45.6 to 2.28 mm at 1.5 m, default 9.4,
   thesis 8.3). Neither reading gives the thesis's four lifetimes at any resolution tried, so the
   default stays, and the option is there to compare.
+- **Eq. 4.6's inclination (session 24).** Eq. 4.6 as printed also carries the crack's
+  inclination: for a contact in tension and shear, sigma_m = |F| / (L - a) acts on a crack
+  inclined at sin beta = F_n / |F|, and K_I = sigma_m sqrt(pi a / 2) sin^2 beta, K_II = sigma_m
+  sqrt(pi a / 2) sin beta cos beta (Tada et al.'s inclined crack): both stress intensities of the
+  other readings times sin beta. `--set law_overrides=mixed_mode_inclination=1` adds it (pure
+  tension and compression, Eq. 4.4's pure mode II, are unchanged; K_II falls to 0 as the normal
+  stress goes to 0+, the printed formula's own discontinuity), and
+  `--set law_overrides=K_crack_length_factor=0.5,mixed_mode_inclination=1` is Eq. 4.6 and
+  Sec. 5.2.3 as printed throughout. `tests/test_creep.py` checks the kernel against Eq. 4.6 and,
+  under frozen stress, a lifetime ratio of exactly (|F| / F_n)^n_I (4.35 at 3 MPa tension and
+  2 MPa shear). Measured (seed 0; a0 = 45.6, 22.8, 4.56, 2.28 mm; thesis 1.62e4, 6.55e5, 3.07e10,
+  3.15e12 s):
+  - `coarse`, the inclination alone: 1,631 s, 7.83e6, 1.77e12 and 6.11e15 s (108-178 s wall
+    each; default 72 s, 1.72e5, 1.69e11, 6.69e13 s); at 1.5 m grains, a0 = 45.6 mm, 40.7 s
+    (default 91 s; 1,019 s wall): the inclination alone lengthens one arch's life and shortens
+    the other's, as the crack path changes;
+  - `coarse`, fully printed: 9.95e9, 3.90e10, 1.09e16 and 1.60e19 s (183-252 s wall each),
+    4.8 to 6.7 decades above the thesis's; the 45.6 mm arch has doubled its largest monitoring
+    displacement by 1.53e6 s and then stands, damaged, for 3.8 decades more before the
+    collapse criterion calls it;
+  - 1.5 m grains, fully printed: **1.13e4 s** (272 creep steps, 1,087 s wall; thesis 1.62e4 s),
+    **2.94e7 s** (380 creep steps, 1,668 s), **> 3.3e13 s** at 4.56 mm (stopped after 1,555 s wall
+    at creep step 322 with the crown at 90 mm, run-away at 189 mm; checkpointed) and **1.02e17 s**
+    (418 creep steps, 1,998 s): 0.70, 45, > 1,080 and 3.3e4 x the thesis's. The first is the
+    closest any reading has come at 45.6 mm, but the curve is steeper still than with the
+    printed root alone (at least 13 decades from 45.6 to 2.28 mm against the thesis's 8.3), and
+    the mean distance from the thesis, at least 2.3 decades, is larger than the default's 1.46;
+  - how long a damaged arch counts as standing matters as much as the law: at 1.5 m the largest
+    monitoring displacement triples at 1,840 s, 1.15e6, 6.41e11 and 2.98e14 s (0.11, 1.8, 21 and
+    95 x the thesis's), while the collapse criterion (an unsettled jump of 0.2 x, or 10 x the
+    creep-start displacement) comes 0.8 to 2.5 decades later. The thesis does not state its
+    criterion (Sec. 5.2.3 gives the lifetimes and the displacement curves of Fig. 5.3b-d), so this
+    is a sensitivity, not a fit;
+  - thesis resolution, a0 = 45.6 mm, fully printed: 171 sub-contacts fail in the first creep
+    step (printed root alone 176, default 369) and the failures go on cascading with no time
+    passing: 838 had failed at t = 0 after 2,213 s wall (36 creep steps, crown 19.5 -> 34.8 mm,
+    beside another run), where I stopped it (checkpointed; the default's run collapsed at
+    0.058 s);
+  - what the inclination changes is not the first failures: at the creep-start snapshot of the
+    `coarse` arch (428 sub-contacts, 141 in tension and shear, median sin beta 0.92, 10th
+    percentile 0.37; a0 proportional to the contact length, mean 45.6 mm, no random draw) the
+    same 12 (K_I) and 10 (K_II) sub-contacts are critical with and without it, and the nine
+    shortest a0 / v change by under 1.4 x. It acts later, on the tension-and-shear contacts the
+    load moves onto as the arch cracks.
+
+  So every reading tried puts the four lifetimes in the right order, and none gives the thesis's
+  four at any resolution: the default stays, and the options are there to compare.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,
