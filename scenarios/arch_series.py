@@ -348,7 +348,7 @@ NOTES = """## What does not agree, and why
     at creep step 322 with the crown at 90 mm, run-away at 189 mm; checkpointed) and **1.02e17 s**
     (418 creep steps, 1,998 s): 0.70, 45, > 1,080 and 3.3e4 x the thesis's. The first is the
     closest any reading has come at 45.6 mm, but the curve is steeper still than with the
-    printed root alone (at least 13 decades from 45.6 to 2.28 mm against the thesis's 8.3), and
+    printed root alone (13.0 decades from 45.6 to 2.28 mm against the thesis's 8.3), and
     the mean distance from the thesis, at least 2.3 decades, is larger than the default's 1.46;
   - how long a damaged arch counts as standing matters as much as the law: at 1.5 m the largest
     monitoring displacement triples at 1,840 s, 1.15e6, 6.41e11 and 2.98e14 s (0.11, 1.8, 21 and
@@ -358,18 +358,19 @@ NOTES = """## What does not agree, and why
     is a sensitivity, not a fit;
   - thesis resolution, a0 = 45.6 mm, fully printed: 171 sub-contacts fail in the first creep
     step (printed root alone 176, default 369) and the failures go on cascading with no time
-    passing: 838 had failed at t = 0 after 2,213 s wall (36 creep steps, crown 19.5 -> 34.8 mm,
-    beside another run), where I stopped it (checkpointed; the default's run collapsed at
-    0.058 s);
+    passing: 838 had failed at t = 0 after 2,213 s wall (36 creep steps; crown 19.5 mm after
+    the first, 34.8 mm then; beside another run), where I stopped it (checkpointed; the
+    default's run collapsed at 0.058 s);
   - what the inclination changes is not the first failures: at the creep-start snapshot of the
     `coarse` arch (428 sub-contacts, 141 in tension and shear, median sin beta 0.92, 10th
     percentile 0.37; a0 proportional to the contact length, mean 45.6 mm, no random draw) the
     same 12 (K_I) and 10 (K_II) sub-contacts are critical with and without it, and the nine
-    shortest a0 / v change by under 1.4 x. It acts later, on the tension-and-shear contacts the
-    load moves onto as the arch cracks.
+    shortest a0 / v change by under 1.4 x. So it acts later, as the load moves onto other
+    contacts while the arch cracks (not traced contact by contact).
 
-  So every reading tried puts the four lifetimes in the right order, and none gives the thesis's
-  four at any resolution: the default stays, and the options are there to compare.
+  So every reading tried puts the four lifetimes in the right order at `coarse` and 1.5 m, and
+  none gives the thesis's four at any resolution: the default stays, and the options are there
+  to compare.
 - **SRM criterion.** Quasi-static relaxation after a strength reduction converges slowly where
   contacts fail progressively. The trial criterion uses an unbalanced force ratio of 1e-4
   (`srm_equilibrium_ratio`, with no contact failing in the last 100 steps) within the cap above,

@@ -20,7 +20,9 @@ from taichi_rock.params import ParameterError
 P_ST = 9.3389256556e6
 # lifetimes of this specimen (HC-1, coarse, seed 0): 0.80 and 0.85 censored (> 1e10 s), 0.88 6.3e9 s,
 # 0.90 6.9e8 s, 0.92 2e-4 s, 0.95 6.9e7 s: steep and not even monotone at this size (one realisation;
-# the creep-series doc quotes lifetimes over seeds)
+# the creep-series doc quotes lifetimes over seeds). With numpy 2.4.6 / scipy 1.17.1 (session 24) the
+# same seed gives 0.90 9.9e8 s and 0.92 3.2e8 s, identically before and after that session's change:
+# a 1e-3 fall was one realisation's, so the test asks only that the lifetime falls
 BASE = dict(load_ratio=0.9, short_term_load_n_per_m=P_ST, checkpoint_every_s=0)
 
 
@@ -40,7 +42,7 @@ def test_lifetime_finite_and_falls_with_load_ratio(reference):
     assert not s["censored"] and 1e2 < s["lifetime_s"] < 1e10, s["lifetime_s"]
     assert s["law_set"] == "HC-1" and s["stress_pa"] == pytest.approx(0.9 * P_ST / 0.05)
     higher = creep_ucs(load_ratio=0.92).run(progress=False)
-    assert higher["lifetime_s"] < 1e-3 * s["lifetime_s"]
+    assert higher["lifetime_s"] < s["lifetime_s"]
     # strain only grows under the constant load; the damage index runs 0 -> 1
     e = np.array(curves["axial_strain"])
     assert np.all(np.diff(e) >= -1e-9) and e[-1] > e[0]

@@ -65,7 +65,9 @@ def test_fit_is_unit_independent():
     in_pa = criteria.fit_energy_criterion(d.sigma3_pa, d.sigma1_pa, d.poisson_ratio, d.ucs_pa)
     in_mpa = criteria.fit_energy_criterion(d.sigma3_pa / 1e6, d.sigma1_pa / 1e6, d.poisson_ratio,
                                            d.ucs_pa / 1e6)
-    np.testing.assert_allclose(in_pa, in_mpa, rtol=1e-8)
+    # the least-squares minimum is flat in B2 to ~1e-8: round-off alone (the same data in Pa and in
+    # MPa) moves the fitted B2 by 1.1e-8 relative with scipy 1.17.1; a unit error moves it by O(1)
+    np.testing.assert_allclose(in_pa, in_mpa, rtol=1e-6)
 
 
 def test_energy_criterion_satisfies_energy_balance_eq_3_21():
