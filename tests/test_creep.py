@@ -1,7 +1,6 @@
 """Subcritical crack growth at a single contact under constant stress: simulated lifetime
 against the closed form (Hillig-Charles) and quadrature (Charles) of taichi_rock.theory."""
 import dataclasses
-
 import math
 
 import numpy as np
@@ -10,11 +9,11 @@ import taichi as ti
 
 from taichi_rock import theory
 from taichi_rock.creep import CharlesParams, Creep, HilligCharlesParams, run_to_failure
+from taichi_rock.laws.subcritical import charles_stress_intensities
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
-from taichi_rock.laws.subcritical import charles_stress_intensities
 from helpers import fixed_model, rock, set_positions, two_squares
 
 JT, L_SUB, A0 = 15e6, 0.005, 2e-4
