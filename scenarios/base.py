@@ -144,6 +144,7 @@ class Scenario:
         io.write_curves(out / "curves.csv", curves)
         summary.setdefault("results_version", RESULTS_VERSION)  # which numbering/protocol made these numbers
         summary.setdefault("rock_digest", self.rock.digest())  # a sweep reruns a finished run whose rock changed
+        summary.setdefault("provenance", runtime.provenance())  # Taichi settings, library versions, CPU
         io.write_json(out / "summary.json", summary)
 
     # ------------------------------------------------------------ snapshots

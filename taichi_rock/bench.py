@@ -230,8 +230,8 @@ def bench(n_grains: int, steps: int, arch="cpu", precision="f64", threads=None, 
            "zone_updates_per_s": model.Z / st, "grain_steps_per_s": asm.n_grains / st,
            "element_updates_per_s": (model.Z + model.C + model.N) / st,
            "bytes_per_step": nbytes, "achieved_bandwidth_gb_s": nbytes / st / 1e9,
-           "backend": arch, "precision": precision, "parallel": solver.parallel,
-           "threads": threads or os.cpu_count(), "build_s": t_build}
+           "backend": arch, "precision": precision, "fast_math": runtime.current()["fast_math"],
+           "parallel": solver.parallel, "threads": threads or os.cpu_count(), "build_s": t_build}
     if phases:
         res["phase_time_s"] = phase_times(model, solver, max(1, min(steps, 500)))
     if floor:
@@ -259,6 +259,8 @@ def memory_bandwidth_gb_s(n_bytes: int = 400_000_000) -> float:
 
 
 def main(args) -> int:
+    if getattr(args, "fast_math", False):
+        os.environ[runtime.FAST_MATH_ENV] = "1"
     sizes = args.grains or [500, 5000, 50000]
     out = []
     for n in sizes:

@@ -30,7 +30,7 @@ def default_rock(cls) -> str:
 def cmd_run(args):
     import scenarios
     from taichi_rock.params import SolverSettings
-    from taichi_rock import io
+    from taichi_rock import io, runtime
     from taichi_rock.params import ParameterError
     sets = _parse_sets(args.set)
     if args.resume:  # the folder's run.json says what was run; only the resume flag is added
@@ -41,9 +41,14 @@ def cmd_run(args):
         args.scenario, args.rock, args.seed, args.resolution = (spec[k] for k in ("scenario", "rock", "seed",
                                                                                   "resolution"))
         args.arch, args.precision = spec["arch"], spec["precision"]
+        args.fast_math = spec.get("fast_math", True)  # folders written before session 25 ran with fast math
         sets = {**spec["options"], **sets, "resume": "true"}
     elif args.scenario is None:
         raise ParameterError("give a scenario (taichi-rock list shows them) or --resume DIR")
+    if args.fast_math:  # the environment carries it into sweep workers too
+        os.environ[runtime.FAST_MATH_ENV] = "1"
+    elif args.resume:
+        os.environ[runtime.FAST_MATH_ENV] = "0"
     cls = scenarios.get(args.scenario)
     for flag in ("srm", "lifetime"):  # --srm / --lifetime choose the mode of a scenario that has them
         if getattr(args, flag, False):
@@ -74,7 +79,8 @@ def cmd_run(args):
     if not args.resume:
         io.write_json(out / "run.json", {"scenario": args.scenario, "rock": args.rock, "seed": args.seed,
                                          "resolution": args.resolution, "arch": args.arch,
-                                         "precision": args.precision, "options": sets})
+                                         "precision": args.precision, "fast_math": runtime.default_fast_math(),
+                                         "options": sets})
     summary = sc.run(out=out, progress=not args.quiet)
     keys = [k for k in ("scenario", "rock", "seed", "n_grains", "n_zones", "n_contacts", "steps", "wall_time_s")
             if k in summary]
@@ -194,6 +200,8 @@ def main(argv=None):
     r.add_argument("--out", default="results")
     r.add_argument("--arch", choices=["cpu", "gpu"], default="cpu")
     r.add_argument("--precision", choices=["f64", "f32"], default="f64")
+    r.add_argument("--fast-math", action="store_true", help="let the compiler reorder floating-point sums "
+                   "(a few per cent faster; the same seed gives the same numbers on the same CPU model only)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.add_argument("--render", action="store_true", help="render crack patterns and plots after the run")
     r.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR from its checkpoint")
@@ -215,6 +223,7 @@ def main(argv=None):
     b.add_argument("--arch", choices=["cpu", "gpu"], default="cpu")
     b.add_argument("--precision", choices=["f64", "f32"], default="f64")
     b.add_argument("--threads", type=int, default=None)
+    b.add_argument("--fast-math", action="store_true", help="time with compiler fast math (see taichi-rock run)")
     b.add_argument("--launch", choices=["auto", "serial", "parallel"], default="auto")
     b.add_argument("--no-phases", action="store_true", help="skip the per-phase timing")
     b.add_argument("--zone-edge", type=float, default=None, help="zone size d2 in m (default: fan zones)")

@@ -1,9 +1,21 @@
-"""Taichi initialisation, done once per process on request (never at import time)."""
+"""Taichi initialisation, done once per process on request (never at import time).
+
+Floating point is IEEE-strict by default (Taichi's ``fast_math=False``): LLVM may then neither
+reassociate nor fuse (FMA) floating-point operations, so the same seed gives the same numbers on
+any x86-64 CPU, whatever vector width LLVM picks for it. Taichi's default, fast math, lets the
+compiler reorder sums for the host CPU; a model's failure sequence amplifies those round-off
+differences into another realisation (session 25: the main job gave 127.7 MPa on an Intel Xeon VM
+and 124.6 MPa on an AMD EPYC one, both fast math). ``fast_math=True`` (or the environment variable
+``TAICHI_ROCK_FAST_MATH=1``, which sweep workers inherit) restores it: a few per cent faster on
+large models (``docs/performance.md``), reproducible only on the same CPU model.
+"""
 from __future__ import annotations
+
+import os
 
 import taichi as ti
 
-_state = {"arch": None, "precision": None}
+_state = {"arch": None, "precision": None, "fast_math": None}
 _on_reset = []  # callbacks run when Taichi is reset (its fields and kernels are then gone)
 
 
@@ -12,8 +24,24 @@ def on_reset(callback) -> None:
     _on_reset.append(callback)
 
 
-def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) -> None:
-    """Initialise Taichi for ``arch`` ('cpu' or 'gpu') and ``precision`` ('f64' or 'f32').
+FAST_MATH_ENV = "TAICHI_ROCK_FAST_MATH"
+
+
+def default_fast_math() -> bool:
+    """``True`` where the environment variable ``TAICHI_ROCK_FAST_MATH`` is 1 / true / yes."""
+    value = os.environ.get(FAST_MATH_ENV, "").strip().lower()
+    if value in ("", "0", "false", "no"):
+        return False
+    if value in ("1", "true", "yes"):
+        return True
+    raise ValueError(f"{FAST_MATH_ENV} = {value!r}; valid: 0 / false / no (IEEE-strict, the default) or "
+                     "1 / true / yes (fast math)")
+
+
+def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
+         fast_math: bool | None = None) -> None:
+    """Initialise Taichi for ``arch`` ('cpu' or 'gpu') and ``precision`` ('f64' or 'f32');
+    ``fast_math`` None takes ``default_fast_math()``.
 
     Calling again with the same settings does nothing; different settings reset Taichi,
     which invalidates every model built before.
@@ -22,20 +50,21 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None) 
         raise ValueError(f"arch = {arch!r}; valid: 'cpu', 'gpu'")
     if precision not in ("f64", "f32"):
         raise ValueError(f"precision = {precision!r}; valid: 'f64', 'f32'")
-    if _state["arch"] == arch and _state["precision"] == precision:
+    fast_math = default_fast_math() if fast_math is None else bool(fast_math)
+    if _state["arch"] == arch and _state["precision"] == precision and _state["fast_math"] == fast_math:
         return
     if _state["arch"] is not None:
         ti.reset()
         for callback in _on_reset:
             callback()
-    kw = {}
+    kw = {"fast_math": fast_math}
     if threads:
         kw["cpu_max_num_threads"] = int(threads)
     import contextlib
     import sys
     with contextlib.redirect_stdout(sys.stderr):  # keep Taichi's banner off stdout (JSON outputs)
         _ti_init(arch, precision, kw)
-    _state.update(arch=arch, precision=precision)
+    _state.update(arch=arch, precision=precision, fast_math=fast_math)
 
 
 def _ti_init(arch, precision, kw):
@@ -45,6 +74,24 @@ def _ti_init(arch, precision, kw):
 
 def current() -> dict:
     return dict(_state)
+
+
+def provenance() -> dict:
+    """What made a run's numbers besides its inputs: the Taichi settings, the library versions
+    and the CPU (a realisation is reproducible bit for bit with all of these the same)."""
+    import platform
+
+    import numpy
+    import scipy
+    import shapely
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return {**current(), "taichi": ".".join(map(str, ti.__version__)), "numpy": numpy.__version__, "scipy": scipy.__version__,
+            "shapely": shapely.__version__, "python": platform.python_version(), "cpu": cpu}
 
 
 def ensure() -> None:

@@ -182,19 +182,23 @@ def test_lifetime_longer_for_shorter_microcracks():
     """Charles law: smaller initial cracks grow slower (v ~ (K/K_Ic)^n, K ~ sqrt(a)):
     the lifetime of the same arch rises as a0 falls."""
     lives = []
-    # measured (seed 0): a0 = 0.1 m breaks under its own weight (lifetime 0), 0.07 3.3e12 s, 0.05 2.5e13 s,
-    # 0.025 1.8e16 s
-    for a0 in (0.05, 0.025):
+    # measured (seed 0, 24 m arch at 20 g), lifetimes in s for a0 = 0.05 / 0.04 / 0.03 / 0.025 / 0.02 /
+    # 0.015 m: IEEE-strict (the default since session 25) 0 (breaks at creep start), 4.1e14, 3.7e15,
+    # 1.7e16, 4263, > 1e17; fast math (session 24's VM kind) 8.6e13, 7.6, 3.8e15, 1.7e16, 8.6e16,
+    # > 1e17. The trend holds in both, but at this size one realisation in six can collapse early,
+    # a different one in each: so the test compares the medians of the three longer and the three
+    # shorter cracks, not two single runs
+    for a0 in (0.05, 0.04, 0.03, 0.025, 0.02, 0.015):
         sc = Arch(resolution=1.5, options={**SMALL, "mode": "lifetime", "gravity_m_s2": 196.0, "a0_mean_m": a0,
                                            "checkpoint_every_s": 0, "relax_steps": 10000, "collapse_steps": 20000,
                                            "t_max_s": 1e17})
         s = sc.run(out=None, progress=False)
         assert s["a0_mean_realised_m"] == pytest.approx(a0, rel=0.3)
         assert s["initial_crack_ratio_C"] == pytest.approx(2 * a0 / s["mean_subcontact_length_m"])
-        lives.append(s)
-    assert not lives[0]["censored"]
+        lives.append(s["lifetime_s"])
     # lifetime_s of a censored run is the horizon: a lower bound, so the check holds either way
-    assert lives[1]["lifetime_s"] > 10 * lives[0]["lifetime_s"] > 0
+    longer, shorter = np.median(lives[:3]), np.median(lives[3:])
+    assert shorter > 10 * longer > 0, lives
 
 
 @pytest.mark.slow  # three runs, ~10-25 s (kernel compilation per model dominates); run with -m slow

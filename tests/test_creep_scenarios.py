@@ -20,9 +20,10 @@ from taichi_rock.params import ParameterError
 P_ST = 9.3389256556e6
 # lifetimes of this specimen (HC-1, coarse, seed 0): 0.80 and 0.85 censored (> 1e10 s), 0.88 6.3e9 s,
 # 0.90 6.9e8 s, 0.92 2e-4 s, 0.95 6.9e7 s: steep and not even monotone at this size (one realisation;
-# the creep-series doc quotes lifetimes over seeds). With numpy 2.4.6 / scipy 1.17.1 (session 24) the
-# same seed gives 0.90 9.9e8 s and 0.92 3.2e8 s, identically before and after that session's change:
-# a 1e-3 fall was one realisation's, so the test asks only that the lifetime falls
+# the creep-series doc quotes lifetimes over seeds). On session 24's VM (AMD EPYC, fast math) the
+# same seed gave 0.90 9.9e8 s and 0.92 3.2e8 s: not the library versions, as that session thought,
+# but the CPU's code generation under fast math (session 25, taichi_rock.runtime). A 1e-3 fall was
+# one realisation's, so the test asks only that the lifetime falls
 BASE = dict(load_ratio=0.9, short_term_load_n_per_m=P_ST, checkpoint_every_s=0)
 
 

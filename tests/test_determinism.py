@@ -20,3 +20,45 @@ def test_same_seed_identical():
     assert s1["steps"] == s2["steps"]
     s3, x3, _ = _run(8)
     assert s3["n_grains"] != s1["n_grains"] or not np.array_equal(x3, x1)
+
+
+def test_floating_point_is_ieee_strict_by_default():
+    """No fast math unless asked for: (1 + 1e16) - 1e16 is 0 in IEEE f64 (1 is lost in the sum);
+    a compiler allowed to reassociate folds it to 1. Fast math made the same seed another
+    realisation on another CPU (taichi_rock.runtime)."""
+    import taichi as ti
+
+    from taichi_rock import runtime
+    assert runtime.current()["fast_math"] is False
+    a, c = ti.field(ti.f64, shape=()), ti.field(ti.f64, shape=())
+
+    @ti.kernel
+    def lost_in_sum() -> ti.f64:
+        return (a[None] + c[None]) - c[None]
+
+    a[None], c[None] = 1.0, 1e16
+    assert lost_in_sum() == 0.0
+
+
+def test_fast_math_switch_reads_the_environment(monkeypatch):
+    import pytest
+
+    from taichi_rock import runtime
+    for value, expected in (("", False), ("0", False), ("no", False), ("1", True), ("TRUE", True)):
+        monkeypatch.setenv(runtime.FAST_MATH_ENV, value)
+        assert runtime.default_fast_math() is expected
+    monkeypatch.setenv(runtime.FAST_MATH_ENV, "maybe")
+    with pytest.raises(ValueError, match="TAICHI_ROCK_FAST_MATH = 'maybe'.*valid"):
+        runtime.default_fast_math()
+
+
+def test_summary_records_what_made_the_numbers(tmp_path):
+    import json
+
+    import numpy
+    ucs = UniaxialCompression(rock="coconino", resolution="coarse", seed=3,
+                              options={"max_axial_strain": 0.001, "sample_every": 500})
+    ucs.run(out=tmp_path, progress=False)
+    prov = json.loads((tmp_path / "summary.json").read_text())["provenance"]
+    assert prov["fast_math"] is False and prov["arch"] == "cpu" and prov["precision"] == "f64"
+    assert prov["numpy"] == numpy.__version__ and prov["taichi"] == "1.7.4" and prov["cpu"]
