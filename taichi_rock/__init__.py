@@ -27,5 +27,6 @@ Conventions (stated once, used everywhere inside the package)
 __version__ = "0.1.0"
 # Bumped whenever the same inputs (rock, seed, resolution, options) give different numbers, so that
 # caches of earlier results are not reused: 2 = grains in Hilbert order and the elastic predictor
-# of the platen tests (session 4).
-RESULTS_VERSION = 2
+# of the platen tests (session 4); 3 = IEEE-strict floating point, no fast math (session 25,
+# taichi_rock.runtime).
+RESULTS_VERSION = 3

@@ -1,8 +1,9 @@
 """Taichi initialisation, done once per process on request (never at import time).
 
 Floating point is IEEE-strict by default (Taichi's ``fast_math=False``): LLVM may then neither
-reassociate nor fuse (FMA) floating-point operations, so the same seed gives the same numbers on
-any x86-64 CPU, whatever vector width LLVM picks for it. Taichi's default, fast math, lets the
+reassociate nor fuse (FMA) floating-point operations, whatever vector width it picks for the host
+CPU, so the same seed should give the same numbers on any x86-64 CPU with the same C library (its
+sin, exp, pow). Not yet checked on a second CPU kind: session 25 had one machine. Taichi's default, fast math, lets the
 compiler reorder sums for the host CPU; a model's failure sequence amplifies those round-off
 differences into another realisation (session 25: the main job gave 127.7 MPa on an Intel Xeon VM
 and 124.6 MPa on an AMD EPYC one, both fast math). ``fast_math=True`` (or the environment variable

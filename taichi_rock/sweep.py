@@ -101,6 +101,21 @@ def _client(scheduler, n_workers):
     return Client(cluster), cluster
 
 
+def _stale(spec, summary) -> str | None:
+    """Why a finished run cannot stand for ``spec`` now (None: it can): its rock changed, it was
+    made under another ``results_version``, or under the other floating-point mode."""
+    from . import RESULTS_VERSION, runtime
+    if _rock_changed(spec, summary):
+        return "its rock's parameters changed since it ran"
+    version = summary.get("results_version", 1)
+    if version != RESULTS_VERSION:
+        return f"it ran under results_version {version}, now {RESULTS_VERSION}"
+    fast = summary.get("provenance", {}).get("fast_math")
+    if fast is not None and fast != runtime.default_fast_math():
+        return f"it ran with fast_math = {fast}, this sweep uses {runtime.default_fast_math()}"
+    return None
+
+
 def _rock_changed(spec, summary) -> bool:
     """True if a finished run recorded a rock digest that the spec's rock (with the spec's effects
     applied, as the run applied them) no longer has (runs written before digests were recorded
@@ -131,8 +146,9 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
         if done:
             with open(pathlib.Path(out_root) / s.key() / "summary.json") as fh:
                 old = json.load(fh)
-            if _rock_changed(s, old):
-                print(f"note: rerunning {s.key()}: its rock's parameters changed since it ran", file=sys.stderr)
+            why = _stale(s, old)
+            if why:
+                print(f"note: rerunning {s.key()}: {why}", file=sys.stderr)
                 todo.append(s)
             else:
                 rows[s.key()] = {"status": "skipped (already done)", **old, "run": s.key()}

@@ -84,3 +84,15 @@ def test_workers_past_the_memory_limit_are_restarted_and_no_run_is_lost(tmp_path
     assert all(r["worker_rss_mb"] > 1.0 for r in rows) and all("worker_address" not in r for r in rows)
     assert "restarted" in capfd.readouterr().err
     assert len({r["worker_pid"] for r in rows}) >= 3  # restarted workers are new processes
+
+
+def test_a_run_from_another_results_version_or_float_mode_is_rerun():
+    """A finished run is reused only if it was made by the same numbers: same results_version
+    and the same floating-point mode (fast math gives another realisation of the seed)."""
+    from taichi_rock import RESULTS_VERSION, runtime
+    from taichi_rock.sweep import _stale
+    spec = RunSpec("ucs", rock="coconino")
+    same = {"results_version": RESULTS_VERSION, "provenance": {"fast_math": runtime.default_fast_math()}}
+    assert _stale(spec, same) is None
+    assert "results_version 2" in _stale(spec, {**same, "results_version": 2})
+    assert "fast_math" in _stale(spec, {**same, "provenance": {"fast_math": not runtime.default_fast_math()}})
