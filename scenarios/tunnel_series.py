@@ -28,6 +28,18 @@ from taichi_rock.sweep import RunSpec, run_sweep
 K0 = (0.0, 0.25, 0.75, 1.0)
 
 
+def parse_k0(text) -> tuple:
+    """The k0 values of ``--k0`` ('0.75,1'), checked against the series' four."""
+    from taichi_rock.params import ParameterError
+    try:
+        k0s = tuple(sorted({float(x) for x in str(text).split(",") if x.strip()}))
+    except ValueError:
+        raise ParameterError(f"--k0 {text!r}: give a comma list of numbers, a subset of 0,0.25,0.75,1") from None
+    if len(k0s) < 2 or not set(k0s) <= set(K0):
+        raise ParameterError(f"--k0 {text!r}: give at least two of 0, 0.25, 0.75, 1 (the thesis's k0 values)")
+    return k0s
+
+
 def geometric_mean(values):
     v = np.asarray(values, float)
     return float(np.exp(np.log(v).mean()))
@@ -217,27 +229,11 @@ def srm_section(srm) -> list[str]:
     return L
 
 
-def write_doc(doc, table, strength, pictures, a, srm=None):
-    srm = srm or {}
+def lifetime_section(table) -> list[str]:
+    """Lines of the creep-lifetime table: lifetime per k0 and seed, its order with k0 (sign tests
+    over the seeds), the crack pattern statistics and the Kirsch check."""
     verdict, pairs = rises_with_k0(table)
-    runs = ([r for rows in table.values() for r in rows] + [r for rows in strength.values() for r in rows] +
-            [r for rows in srm.values() for r in rows])
-    n = len(next(iter(table.values())))
-    L = ["# Tunnel under constant stress: lifetime and crack pattern vs k0 (thesis Section 5.3)\n"]
-    L.append(f"Regenerate with `python -m scenarios.tunnel_series --resolution {a.resolution} --seeds {a.seeds} "
-             f"--t-max {a.t_max:g} --strength-seeds {a.strength_seeds} --srm-seeds {a.srm_seeds} --out {a.out} --doc "
-             f"{a.doc}` ({len(runs)} runs; their own wall times add up to "
-             f"{sum(r['wall_time_s'] for r in runs):.0f} s on this 2-core machine, two Dask workers at once and "
-             "other jobs beside them: upper bounds; finished runs in the output folder are reused). Scenario "
-             "`tunnel` (`scenarios/tunnel.py`; its docstring states the geometry, the Kirsch check and the "
-             "collapse criteria).\n")
-    r0 = table[min(table)][0]
-    L.append(f"Model: Kirchberg II granite (Tables 3.15, 3.16), square plate {r0['width_m'] * 1e3:g} mm with a "
-             f"{r0['hole_diameter_m'] * 1e3:g} mm opening, s0 = {r0['s0_pa'] / 1e6:g} MPa vertical and k0 s0 "
-             f"horizontal held constant, Hillig-Charles set {r0['law_set']} (Table 4.6), resolution "
-             f"`{a.resolution}` ({r0['n_grains']} grains for seed 0 at k0 = 0, grain edge "
-             f"{r0['wall_grain_edge_m'] * 1e3:g} mm at the wall), time limit {a.t_max:g} s. Seeds 0..{n - 1} "
-             "(the same seed is the same grain structure at every k0).\n")
+    L = []
     L.append("## Lifetime vs k0 (mode `lifetime`)\n")
     L.append("Thesis (Sec. 5.3.2): \"the elapsed time for collapse or failure of the tunnel increases with "
              f"increasing lateral stress\" (no values printed). Here: **{verdict}** (a pair rises or falls where its "
@@ -260,9 +256,60 @@ def write_doc(doc, table, strength, pictures, a, srm=None):
                  f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
                  f"{sum(r['wall_time_s'] for r in rows):.0f} |")
     L.append("")
+    return L
+
+
+def safety_predicts_lifetime_section(table, srm) -> list[str]:
+    """Spearman rank correlation over the seeds of the factor of safety with log(lifetime), per k0
+    and over all (k0, seed) pairs: whether a strength-reduction run ranks grain structures as
+    the creep runs do."""
+    from scipy import stats
+    L = ["## Does the factor of safety rank the lifetimes?\n",
+         "Spearman rank correlation of the factor of safety (`srm`) with log(lifetime) (`lifetime`) over the "
+         "seeds that have both (censored values at their bound).\n",
+         "| k0 | seeds | Spearman rho | p |", "|---|---|---|---|"]
+    pooled = []
+    for k0 in sorted(set(table) & set(srm)):
+        pairs = [(factor_of_safety_of(f)[0], math.log(max(t["lifetime_s"], 1e-12)))
+                 for t, f in zip(table[k0], srm[k0])]
+        pooled += pairs
+        rho, pv = stats.spearmanr(*zip(*pairs)) if len(pairs) >= 3 else (float("nan"), float("nan"))
+        L.append(f"| {k0:g} | {len(pairs)} | {rho:+.2f} | {pv:.2g} |")
+    if len(set(table) & set(srm)) > 1:
+        rho, pv = stats.spearmanr(*zip(*pooled))
+        L.append(f"| all | {len(pooled)} | {rho:+.2f} | {pv:.2g} |")
+    L.append("")
+    return L
+
+
+def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
+    """The series page: lifetimes, the decisive waits, strength reduction and the time-independent
+    test, the pictures, then ``notes`` (default the hand-written ``NOTES`` of the full series)."""
+    srm = srm or {}
+    runs = ([r for rows in table.values() for r in rows] + [r for rows in strength.values() for r in rows] +
+            [r for rows in srm.values() for r in rows])
+    n = len(next(iter(table.values())))
+    L = ["# Tunnel under constant stress: lifetime and crack pattern vs k0 (thesis Section 5.3)\n"]
+    k0_arg = "" if tuple(sorted(table)) == K0 else f" --k0 {','.join(f'{k:g}' for k in sorted(table))}"
+    L.append(f"Regenerate with `python -m scenarios.tunnel_series{k0_arg} --resolution {a.resolution} --seeds {a.seeds} "
+             f"--t-max {a.t_max:g} --strength-seeds {a.strength_seeds} --srm-seeds {a.srm_seeds} --out {a.out} --doc "
+             f"{a.doc}` ({len(runs)} runs; their own wall times add up to "
+             f"{sum(r['wall_time_s'] for r in runs):.0f} s on this 2-core machine, two Dask workers at once and "
+             "other jobs beside them: upper bounds; finished runs in the output folder are reused). Scenario "
+             "`tunnel` (`scenarios/tunnel.py`; its docstring states the geometry, the Kirsch check and the "
+             "collapse criteria).\n")
+    r0 = table[min(table)][0]
+    L.append(f"Model: Kirchberg II granite (Tables 3.15, 3.16), square plate {r0['width_m'] * 1e3:g} mm with a "
+             f"{r0['hole_diameter_m'] * 1e3:g} mm opening, s0 = {r0['s0_pa'] / 1e6:g} MPa vertical and k0 s0 "
+             f"horizontal held constant, Hillig-Charles set {r0['law_set']} (Table 4.6), resolution "
+             f"`{a.resolution}` ({r0['n_grains']} grains for seed 0 at k0 = {min(table):g}, grain edge "
+             f"{r0['wall_grain_edge_m'] * 1e3:g} mm at the wall), time limit {a.t_max:g} s. Seeds 0..{n - 1} "
+             "(the same seed is the same grain structure at every k0).\n")
+    L += lifetime_section(table)
     L += decisive_wait_section(table, a.out)
     if srm:
         L += srm_section(srm)
+        L += safety_predicts_lifetime_section(table, srm)
     if strength:
         L.append("## Time-independent test (mode `strength`)\n")
         L.append("The boundary stresses rise with k0 fixed until the opening collapses (the thesis compares its "
@@ -287,12 +334,18 @@ def write_doc(doc, table, strength, pictures, a, srm=None):
     L.append("## Pictures\n")
     for title, p in pictures:
         L.append(f"![{title}]({p})\n")
-    L.append(NOTES)
+    L.append(NOTES if notes is None else notes)
     doc = pathlib.Path(doc)
     doc.parent.mkdir(parents=True, exist_ok=True)
     io.atomic_write_text(doc, "\n".join(L) + "\n")
     return doc
 
+
+SUBSET_NOTES = """## Notes
+
+A subset of the series' k0 values (`--k0`), run to resolve one pair's order with more seeds; the
+full series, its pictures and its discussion are in `docs/tunnel.md`.
+"""
 
 NOTES = """## What the lifetimes mean
 
@@ -449,30 +502,37 @@ def main(argv=None):
     p.add_argument("--strength-seeds", type=int, default=1, help="seeds of the time-independent test (0: none)")
     p.add_argument("--srm-seeds", type=int, default=0, help="seeds of the strength reduction test (0: none)")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--k0", default=",".join(f"{k:g}" for k in K0),
+                   help="comma list of k0 values, a subset of 0,0.25,0.75,1 (default all four; a subset writes "
+                        "its page without the full series' notes and pictures)")
     a = p.parse_args(argv)
+    k0s = parse_k0(a.k0)
     out = pathlib.Path(a.out)
     common = dict(rock="kirchberg", resolution=a.resolution)
     specs = [RunSpec("tunnel", seed=s, options={"k0": k0, "t_max_s": a.t_max, "checkpoint_every_s": 0.0},
-                     name=f"k0_{k0:g}_s{s}", **common) for k0 in K0 for s in range(a.seeds)]
+                     name=f"k0_{k0:g}_s{s}", **common) for k0 in k0s for s in range(a.seeds)]
     specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "strength"}, name=f"strength_k0_{k0:g}_s{s}",
-                      **common) for k0 in K0 for s in range(a.strength_seeds)]
+                      **common) for k0 in k0s for s in range(a.strength_seeds)]
     specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "srm"}, name=f"srm_k0_{k0:g}_s{s}", **common)
-              for k0 in K0 for s in range(a.srm_seeds)]
+              for k0 in k0s for s in range(a.srm_seeds)]
     rows = run_sweep(specs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
     bad = [r for r in rows if r["status"] == "failed"]
     if bad:
         raise SystemExit(f"runs failed: {[(r['run'], r['error']) for r in bad]}")
     pick = lambda mode, k0: [r for r, s in zip(rows, specs)  # noqa: E731
                              if s.options.get("mode", "lifetime") == mode and s.options["k0"] == k0]
-    table = {k0: pick("lifetime", k0) for k0 in K0}
-    strength = {k0: pick("strength", k0) for k0 in K0 if a.strength_seeds}
-    srm = {k0: pick("srm", k0) for k0 in K0 if a.srm_seeds}
+    table = {k0: pick("lifetime", k0) for k0 in k0s}
+    strength = {k0: pick("strength", k0) for k0 in k0s if a.strength_seeds}
+    srm = {k0: pick("srm", k0) for k0 in k0s if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
     pics = [("lifetime vs k0", plot_vs_k0(table, fig / "tunnel_lifetime_vs_k0.png"))]
     if srm:
         pics.append(("factor of safety (strength reduction at s0) vs k0",
                      plot_vs_k0(srm, fig / "tunnel_fos_vs_k0.png", factor_of_safety_of, "factor of safety", log=False)))
+    if k0s != K0:
+        print(f"wrote {write_doc(doc, table, strength, pics, a, srm, notes=SUBSET_NOTES)}")
+        return 0
     from viz import render
     folders = [(f"k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, creep") for k0 in (0.0, 1.0)]
     if a.strength_seeds:

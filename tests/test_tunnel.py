@@ -256,3 +256,17 @@ def test_series_orders_factors_of_safety_and_writes_their_table():
     assert verdict == "not resolved" and pairs[0]["order"] == "tie"  # 3 of 3: p = 1/8
     text = "\n".join(srm_section(table))
     assert "| 0 | 1.3, < 1, 1.2 | 0.83 |" in text and "> 64" in text and "**not resolved**" in text
+
+
+def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
+    from scenarios.tunnel_series import parse_k0, safety_predicts_lifetime_section
+    srm = {0.75: [{"factor_of_safety": f, "fos_censored": False} for f in (2.0, 3.0, 4.0, 5.0)],
+           1.0: [{"factor_of_safety": f, "fos_censored": False} for f in (2.0, 3.0, 4.0, 5.0)]}
+    table = {0.75: [{"lifetime_s": t} for t in (1e2, 1e5, 1e9, 1e20)],  # same order as F
+             1.0: [{"lifetime_s": t} for t in (1e20, 1e9, 1e5, 1e2)]}  # reversed
+    text = "\n".join(safety_predicts_lifetime_section(table, srm))
+    assert "| 0.75 | 4 | +1.00 |" in text and "| 1 | 4 | -1.00 |" in text and "| all | 8 |" in text
+    assert parse_k0("1, 0.75") == (0.75, 1.0)
+    for bad in ("0.5,1", "1", "one"):
+        with pytest.raises(ParameterError, match="--k0"):
+            parse_k0(bad)
