@@ -3,12 +3,13 @@
 Floating point is IEEE-strict by default (Taichi's ``fast_math=False``): LLVM may then neither
 reassociate nor fuse (FMA) floating-point operations, whatever vector width it picks for the host
 CPU, so the same seed should give the same numbers on any x86-64 CPU with the same C library (its
-sin, exp, pow). Not yet checked on a second CPU kind: session 25 had one machine. Taichi's default, fast math, lets the
-compiler reorder sums for the host CPU; a model's failure sequence amplifies those round-off
-differences into another realisation (session 25: the main job gave 127.7 MPa on an Intel Xeon VM
-and 124.6 MPa on an AMD EPYC one, both fast math). ``fast_math=True`` (or the environment variable
-``TAICHI_ROCK_FAST_MATH=1``, which sweep workers inherit) restores it: a few per cent faster on
-large models (``docs/performance.md``), reproducible only on the same CPU model.
+sin, exp, pow); not yet checked on a second CPU kind (session 25 had one machine). Taichi's own
+default, fast math, lets the compiler reorder sums for the host CPU, and a model's failure
+sequence amplifies those round-off differences into another realisation (session 25: the main
+job gave 127.7 MPa on an Intel Xeon VM and 124.6 MPa on an AMD EPYC one, both with fast math).
+``fast_math=True``, or the environment variable ``TAICHI_ROCK_FAST_MATH=1`` (which sweep workers
+inherit), switches it back on: a few per cent faster on large models (``docs/performance.md``),
+reproducible on the same CPU model only.
 """
 from __future__ import annotations
 
@@ -65,7 +66,9 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     import sys
     with contextlib.redirect_stdout(sys.stderr):  # keep Taichi's banner off stdout (JSON outputs)
         _ti_init(arch, precision, kw)
-    _state.update(arch=arch, precision=precision, fast_math=fast_math)
+    from taichi.lang import impl
+    # what Taichi compiles with, read back (Taichi 1.7.4 lets the argument win over TI_FAST_MATH)
+    _state.update(arch=arch, precision=precision, fast_math=bool(impl.current_cfg().fast_math))
 
 
 def _ti_init(arch, precision, kw):
@@ -91,8 +94,9 @@ def provenance() -> dict:
             cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
     except OSError:
         pass
-    return {**current(), "taichi": ".".join(map(str, ti.__version__)), "numpy": numpy.__version__, "scipy": scipy.__version__,
-            "shapely": shapely.__version__, "python": platform.python_version(), "cpu": cpu}
+    return {**current(), "taichi": ".".join(map(str, ti.__version__)), "numpy": numpy.__version__,
+            "scipy": scipy.__version__, "shapely": shapely.__version__, "python": platform.python_version(),
+            "cpu": cpu}
 
 
 def ensure() -> None:
