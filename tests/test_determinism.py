@@ -62,3 +62,22 @@ def test_summary_records_what_made_the_numbers(tmp_path):
     prov = json.loads((tmp_path / "summary.json").read_text())["provenance"]
     assert prov["fast_math"] is False and prov["arch"] == "cpu" and prov["precision"] == "f64"
     assert prov["numpy"] == numpy.__version__ and prov["taichi"] == "1.7.4" and prov["cpu"]
+
+
+def test_resume_keeps_the_float_mode_the_folder_was_made_with(tmp_path, monkeypatch, capsys):
+    """A results folder records fast_math in run.json; one written before session 25 has none and
+    ran with fast math. Resuming sets the mode from the folder, whatever the environment says
+    (the run stops on its own error here, before anything is built)."""
+    import json
+
+    from taichi_rock import cli, runtime
+    spec = {"scenario": "ucs", "rock": "coconino", "seed": 0, "resolution": "coarse", "arch": "cpu",
+            "precision": "f64", "options": {}}
+    for recorded, env, expected in ((None, "0", "1"), (False, "1", "0"), (True, "0", "1")):
+        monkeypatch.setenv(runtime.FAST_MATH_ENV, env)
+        folder = tmp_path / f"run_{recorded}"
+        folder.mkdir()
+        (folder / "run.json").write_text(json.dumps(spec if recorded is None else {**spec, "fast_math": recorded}))
+        assert cli.main(["run", "--resume", str(folder)]) == 2
+        assert "cannot be resumed" in capsys.readouterr().err
+        assert runtime.default_fast_math() is (expected == "1")
