@@ -40,6 +40,12 @@ def parse_k0(text) -> tuple:
     return k0s
 
 
+def figure_tag(k0s) -> str:
+    """Suffix of a subset's figure names ('_075_1' for 0.75, 1): a subset's page leaves the full
+    series' figures alone. Empty for the full series."""
+    return "" if tuple(k0s) == K0 else "_" + "_".join(f"{k:g}".replace(".", "") for k in k0s)
+
+
 def geometric_mean(values):
     v = np.asarray(values, float)
     return float(np.exp(np.log(v).mean()))
@@ -358,6 +364,18 @@ NOTES = """## What the lifetimes mean
   falls in 8 of 12 seeds (geometric means 9.8e25 -> 3.3e25 s; one-sided sign test of the falls
   p = 0.19): a tie, leaning to a fall. With 6 seeds (session 14) the same pair was 4 rises and
   2 falls. The thesis's monotone rise is therefore reproduced from 0 to 0.75 only.
+- **With 24 seeds and IEEE-strict arithmetic the pair 0.75 -> 1 is still a tie, leaning to a
+  fall (session 25, [tunnel_k0_075_1.md](tunnel_k0_075_1.md)).** Results version 3 (strict
+  floating point: other realisations of the same seeds than the fast-math runs above;
+  `python -m scenarios.tunnel_series --k0 0.75,1 --seeds 24 --srm-seeds 24 --strength-seeds 0`,
+  96 runs, 29 min with two workers): the lifetime falls in 15 of 24 seeds (one-sided sign test
+  of the falls p = 0.15; share of rises 0.375, 95 % interval 0.19-0.59), seeds 0-11 alone 3 rises,
+  seeds 12-23 6 rises; geometric means 3.9e25 -> 1.5e25 s, median log10 ratio -0.54. A Wilcoxon
+  signed-rank test on the log ratios, chosen after the sign test had been seen, gives one-sided
+  p = 0.015 for a fall; the pre-stated sign test stays the verdict. The factor of safety falls in
+  16 of 24 (means 5.16 -> 5.02, p = 0.076) and ranks the lifetimes seed by seed (Spearman +0.76
+  and +0.61 at k0 = 0.75 and 1, +0.68 over the 48 pairs, p = 1e-7). Every run collapses. The
+  thesis's rise from 0.75 to 1 is not reproduced: this model gives a tie or a small fall there.
 - **The creep pattern changes with k0 as the thesis describes** (means over 12 seeds, table above):
   the tension share of the failed length falls from 0.60 (k0 = 0) to 0.20 (k0 = 1), the share
   within 30 deg of vertical from 0.58 to 0.34 (0.33 for all contacts: no preferred direction), and
@@ -526,12 +544,16 @@ def main(argv=None):
     srm = {k0: pick("srm", k0) for k0 in k0s if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
-    pics = [("lifetime vs k0", plot_vs_k0(table, fig / "tunnel_lifetime_vs_k0.png"))]
+    tag = figure_tag(k0s)
+    pics = [("lifetime vs k0", plot_vs_k0(table, fig / f"tunnel_lifetime_vs_k0{tag}.png"))]
     if srm:
         pics.append(("factor of safety (strength reduction at s0) vs k0",
-                     plot_vs_k0(srm, fig / "tunnel_fos_vs_k0.png", factor_of_safety_of, "factor of safety", log=False)))
-    if k0s != K0:
-        print(f"wrote {write_doc(doc, table, strength, pics, a, srm, notes=SUBSET_NOTES)}")
+                     plot_vs_k0(srm, fig / f"tunnel_fos_vs_k0{tag}.png", factor_of_safety_of, "factor of safety",
+                                log=False)))
+    relative = lambda pics: [(t, str(pathlib.Path(p).resolve().relative_to(doc.parent.resolve())))  # noqa: E731
+                             for t, p in pics]
+    if tag:
+        print(f"wrote {write_doc(doc, table, strength, relative(pics), a, srm, notes=SUBSET_NOTES)}")
         return 0
     from viz import render
     folders = [(f"k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, creep") for k0 in (0.0, 1.0)]
@@ -545,8 +567,7 @@ def main(argv=None):
         dst = fig / f"tunnel_{name}_final.png"
         shutil.copyfile(r.get("peak", r["final"]) if name.startswith("srm") else r["final"], dst)
         pics.append((f"{label}: final crack pattern", str(dst)))
-    pics = [(t, str(pathlib.Path(p).resolve().relative_to(doc.parent.resolve()))) for t, p in pics]
-    print(f"wrote {write_doc(doc, table, strength, pics, a, srm)}")
+    print(f"wrote {write_doc(doc, table, strength, relative(pics), a, srm)}")
     return 0
 
 
