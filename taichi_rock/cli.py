@@ -265,7 +265,9 @@ def main(argv=None):
     ls = sub.add_parser("list", help="list scenarios and rocks")
     ls.set_defaults(func=cmd_list)
     args = p.parse_args(argv)
+    from taichi_rock import runtime
     from taichi_rock.params import ParameterError
+    fast_math_env = os.environ.get(runtime.FAST_MATH_ENV)  # a command sets it for itself and its workers only
     try:
         return args.func(args)
     except (ParameterError, FileNotFoundError) as e:
@@ -274,6 +276,11 @@ def main(argv=None):
     except KeyboardInterrupt as e:
         print(f"\n{e or 'interrupted'}", file=sys.stderr)
         return 130
+    finally:
+        if fast_math_env is None:
+            os.environ.pop(runtime.FAST_MATH_ENV, None)
+        else:
+            os.environ[runtime.FAST_MATH_ENV] = fast_math_env
 
 
 if __name__ == "__main__":

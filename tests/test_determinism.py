@@ -1,4 +1,6 @@
 """The same seed gives identical results on the CPU; a different seed does not."""
+import os
+
 import numpy as np
 
 from scenarios.compression import UniaxialCompression
@@ -66,18 +68,32 @@ def test_summary_records_what_made_the_numbers(tmp_path):
 
 def test_resume_keeps_the_float_mode_the_folder_was_made_with(tmp_path, monkeypatch, capsys):
     """A results folder records fast_math in run.json; one written before session 25 has none and
-    ran with fast math. Resuming sets the mode from the folder, whatever the environment says
-    (the run stops on its own error here, before anything is built)."""
+    ran with fast math. Resuming sets the mode from the folder, whatever the environment says, for
+    that command only: the environment is as before once ``main`` returns (a test that resumed an
+    old folder had switched fast math on for every later test in its process)."""
     import json
 
+    import scenarios
     from taichi_rock import cli, runtime
+    from taichi_rock.params import ParameterError
+    seen = []
+
+    def get(name):  # the scenario lookup comes right after the float mode is set
+        seen.append(runtime.default_fast_math())
+        raise ParameterError("stopped before building")
+
+    monkeypatch.setattr(scenarios, "get", get)
     spec = {"scenario": "ucs", "rock": "coconino", "seed": 0, "resolution": "coarse", "arch": "cpu",
             "precision": "f64", "options": {}}
-    for recorded, env, expected in ((None, "0", "1"), (False, "1", "0"), (True, "0", "1")):
+    for recorded, env, expected in ((None, "0", True), (False, "1", False), (True, "0", True)):
         monkeypatch.setenv(runtime.FAST_MATH_ENV, env)
         folder = tmp_path / f"run_{recorded}"
         folder.mkdir()
         (folder / "run.json").write_text(json.dumps(spec if recorded is None else {**spec, "fast_math": recorded}))
         assert cli.main(["run", "--resume", str(folder)]) == 2
-        assert "cannot be resumed" in capsys.readouterr().err
-        assert runtime.default_fast_math() is (expected == "1")
+        assert "stopped before building" in capsys.readouterr().err
+        assert seen.pop() is expected
+        assert os.environ[runtime.FAST_MATH_ENV] == env
+    monkeypatch.delenv(runtime.FAST_MATH_ENV)
+    assert cli.main(["run", "--resume", str(tmp_path / "run_None")]) == 2 and seen.pop() is True
+    assert runtime.FAST_MATH_ENV not in os.environ
