@@ -364,18 +364,22 @@ NOTES = """## What the lifetimes mean
   falls in 8 of 12 seeds (geometric means 9.8e25 -> 3.3e25 s; one-sided sign test of the falls
   p = 0.19): a tie, leaning to a fall. With 6 seeds (session 14) the same pair was 4 rises and
   2 falls. The thesis's monotone rise is therefore reproduced from 0 to 0.75 only.
-- **With 24 seeds and IEEE-strict arithmetic the pair 0.75 -> 1 is still a tie, leaning to a
+- **With 48 seeds and IEEE-strict arithmetic the pair 0.75 -> 1 is still a tie, leaning to a
   fall (session 25, [tunnel_k0_075_1.md](tunnel_k0_075_1.md)).** Results version 3 (strict
   floating point: other realisations of the same seeds than the fast-math runs above;
-  `python -m scenarios.tunnel_series --k0 0.75,1 --seeds 24 --srm-seeds 24 --strength-seeds 0`,
-  96 runs, 29 min with two workers): the lifetime falls in 15 of 24 seeds (one-sided sign test
-  of the falls p = 0.15; share of rises 0.375, 95 % interval 0.19-0.59), seeds 0-11 alone 3 rises,
-  seeds 12-23 6 rises; geometric means 3.9e25 -> 1.5e25 s, median log10 ratio -0.54. A Wilcoxon
-  signed-rank test on the log ratios, chosen after the sign test had been seen, gives one-sided
-  p = 0.015 for a fall; the pre-stated sign test stays the verdict. The factor of safety falls in
-  16 of 24 (means 5.16 -> 5.02, p = 0.076) and ranks the lifetimes seed by seed (Spearman +0.76
-  and +0.61 at k0 = 0.75 and 1, +0.68 over the 48 pairs, p = 1e-7). Every run collapses. The
-  thesis's rise from 0.75 to 1 is not reproduced: this model gives a tie or a small fall there.
+  `python -m scenarios.tunnel_series --k0 0.75,1 --seeds 48 --srm-seeds 24 --strength-seeds 0`,
+  144 runs, 36 min with two workers). The lifetime falls in 28 of 48 seeds (one-sided sign test
+  of the falls p = 0.16; share of rises 0.42, 95 % interval 0.28-0.57): seeds 0-23 give 9 rises
+  and 15 falls, seeds 24-47 11 and 13. Median log10 ratio -0.29; geometric means 2.5e26 ->
+  1.3e26 s, with two runs still standing at 1e60 s after 121-141 creep steps (k0 = 0.75 seed 32,
+  k0 = 1 seed 24), counted at that bound. A Wilcoxon signed-rank test on the log ratios, chosen
+  after the sign test had been seen, gives one-sided p = 0.015 for seeds 0-23 and 0.031 for all 48;
+  the pre-stated sign test stays the verdict. The factor of safety (seeds 0-23) falls in 16 of 24
+  (means 5.16 -> 5.02, p = 0.076) and ranks the lifetimes seed by seed (Spearman +0.76 and +0.61
+  at k0 = 0.75 and 1, +0.68 over the 48 pairs, p = 1e-7). Seeds 0-23 were run twice, on two VMs
+  of the same kind (AMD EPYC), and gave the same lifetimes and factors of safety to the printed
+  digits. The thesis's rise from 0.75 to 1 is not reproduced: this model gives a tie or a small
+  fall there.
 - **The creep pattern changes with k0 as the thesis describes** (means over 12 seeds, table above):
   the tension share of the failed length falls from 0.60 (k0 = 0) to 0.20 (k0 = 1), the share
   within 30 deg of vertical from 0.58 to 0.34 (0.33 for all contacts: no preferred direction), and
