@@ -128,3 +128,19 @@ def test_step_time_grows_linearly_with_model_size():
          for n, bench_steps in zip(sizes, (400, 100, 40, 20))]
     exponent = np.polyfit(np.log(sizes), np.log(t), 1)[0]
     assert exponent < 1.1
+
+
+def test_performance_page_makes_its_output_folder_and_names_a_missing_json(tmp_path):
+    """The page is drawn from a saved measurement into a folder that does not exist yet (a
+    measurement takes ten minutes and must not be lost for want of one); a missing JSON is
+    named."""
+    import pathlib
+
+    from viz import performance_page
+    saved = pathlib.Path(performance_page.ROOT) / "docs" / "performance_measured.json"
+    out = tmp_path / "new" / "docs"
+    assert performance_page.main(["--from-json", str(saved), "--out", str(out)]) == 0
+    page = (out / "performance_measured.md").read_text()
+    assert "sub-contact updates/s" in page and any((out / "figures").glob("*.png"))
+    with pytest.raises(SystemExit, match="--from-json .*nothing.json: no such file"):
+        performance_page.main(["--from-json", str(tmp_path / "nothing.json"), "--out", str(out)])

@@ -215,7 +215,11 @@ def main(argv=None) -> int:
     p.add_argument("--from-json", default=None, help="redraw the page from a saved performance_measured.json")
     a = p.parse_args(argv)
     out = pathlib.Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)  # before measuring: ten minutes of timings must have somewhere to go
     if a.from_json:
+        if not pathlib.Path(a.from_json).is_file():
+            raise SystemExit(f"--from-json {a.from_json}: no such file (a performance_measured.json written "
+                             "by this command)")
         res = json.loads(pathlib.Path(a.from_json).read_text())
     else:
         sizes = a.grains or [1000, 3000, 10000, 30000, 100000]
