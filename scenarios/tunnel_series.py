@@ -40,10 +40,13 @@ def parse_k0(text) -> tuple:
     return k0s
 
 
-def figure_tag(k0s) -> str:
-    """Suffix of a subset's figure names ('_075_1' for 0.75, 1): a subset's page leaves the full
-    series' figures alone. Empty for the full series."""
-    return "" if tuple(k0s) == K0 else "_" + "_".join(f"{k:g}".replace(".", "") for k in k0s)
+def figure_tag(k0s, resolution="coarse") -> str:
+    """Suffix of the figure names of a k0 subset or a resolution other than ``coarse`` ('_075_1' for
+    0.75, 1 at coarse; '_thesis_075_1' at thesis; '_thesis' for all four at thesis): such a page
+    leaves the figures of the coarse full series (``docs/tunnel.md``) alone. Empty for that series."""
+    res = "" if str(resolution) == "coarse" else "_" + str(resolution).replace(".", "")
+    k0 = "" if tuple(k0s) == K0 else "_" + "_".join(f"{k:g}".replace(".", "") for k in k0s)
+    return res + k0
 
 
 def geometric_mean(values):
@@ -349,8 +352,9 @@ def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
 
 SUBSET_NOTES = """## Notes
 
-A subset of the series' k0 values (`--k0`), run to resolve one pair's order with more seeds; the
-full series, its pictures and its discussion are in `docs/tunnel.md`.
+A subset of the series' k0 values (`--k0`) or a resolution other than `coarse`, run to resolve one
+pair's order with more seeds or a finer mesh; the coarse full series, its pictures and its
+discussion are in `docs/tunnel.md`.
 """
 
 NOTES = """## What the lifetimes mean
@@ -526,7 +530,8 @@ def main(argv=None):
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--k0", default=",".join(f"{k:g}" for k in K0),
                    help="comma list of k0 values, a subset of 0,0.25,0.75,1 (default all four; a subset writes "
-                        "its page without the full series' notes and pictures)")
+                        "its page without the full series' notes and pictures, as does a --resolution other "
+                        "than coarse)")
     a = p.parse_args(argv)
     k0s = parse_k0(a.k0)
     out = pathlib.Path(a.out)
@@ -548,7 +553,7 @@ def main(argv=None):
     srm = {k0: pick("srm", k0) for k0 in k0s if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
-    tag = figure_tag(k0s)
+    tag = figure_tag(k0s, a.resolution)
     pics = [("lifetime vs k0", plot_vs_k0(table, fig / f"tunnel_lifetime_vs_k0{tag}.png"))]
     if srm:
         pics.append(("factor of safety (strength reduction at s0) vs k0",

@@ -259,7 +259,7 @@ def test_series_orders_factors_of_safety_and_writes_their_table():
 
 
 def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
-    from scenarios.tunnel_series import figure_tag, parse_k0, safety_predicts_lifetime_section
+    from scenarios.tunnel_series import K0, figure_tag, parse_k0, safety_predicts_lifetime_section
     srm = {0.75: [{"factor_of_safety": f, "fos_censored": False} for f in (2.0, 3.0, 4.0, 5.0)],
            1.0: [{"factor_of_safety": f, "fos_censored": False} for f in (2.0, 3.0, 4.0, 5.0)]}
     table = {0.75: [{"lifetime_s": t} for t in (1e2, 1e5, 1e9, 1e20)],  # same order as F
@@ -268,6 +268,7 @@ def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
     assert "| 0.75 | 4 | +1.00 |" in text and "| 1 | 4 | -1.00 |" in text and "| all | 8 |" in text
     assert parse_k0("1, 0.75") == (0.75, 1.0)
     assert figure_tag(parse_k0("1, 0.75")) == "_075_1" and figure_tag(parse_k0("0,0.25,0.75,1")) == ""
+    assert figure_tag(parse_k0("0.75,1"), "thesis") == "_thesis_075_1" and figure_tag(K0, "0.002") == "_0002"
     for bad in ("0.5,1", "1", "one"):
         with pytest.raises(ParameterError, match="--k0"):
             parse_k0(bad)
