@@ -10,6 +10,11 @@ job gave 127.7 MPa on an Intel Xeon VM and 124.6 MPa on an AMD EPYC one, both wi
 ``fast_math=True``, or the environment variable ``TAICHI_ROCK_FAST_MATH=1`` (which sweep workers
 inherit), switches it back on: a few per cent faster on large models (``docs/performance.md``),
 reproducible on the same CPU model only.
+
+``arch='gpu'`` means CUDA, else Vulkan, probed before Taichi is initialised: Taichi's own ``ti.gpu``
+also probes OpenGL, and that probe crashed the process (segmentation fault) on a machine without a
+GPU (session 26), where a clear error is wanted. The backend Taichi runs on is read back and kept in
+the run's provenance (``backend``, with the GPU's name where ``nvidia-smi`` gives it).
 """
 from __future__ import annotations
 
@@ -17,7 +22,7 @@ import os
 
 import taichi as ti
 
-_state = {"arch": None, "precision": None, "fast_math": None}
+_state = {"arch": None, "precision": None, "fast_math": None, "backend": None}
 _on_reset = []  # callbacks run when Taichi is reset (its fields and kernels are then gone)
 
 
@@ -48,10 +53,11 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     Calling again with the same settings does nothing; different settings reset Taichi,
     which invalidates every model built before.
     """
+    from .params import ParameterError
     if arch not in ("cpu", "gpu"):
-        raise ValueError(f"arch = {arch!r}; valid: 'cpu', 'gpu'")
+        raise ParameterError(f"arch = {arch!r}; valid: 'cpu', 'gpu'")
     if precision not in ("f64", "f32"):
-        raise ValueError(f"precision = {precision!r}; valid: 'f64', 'f32'")
+        raise ParameterError(f"precision = {precision!r}; valid: 'f64', 'f32'")
     fast_math = default_fast_math() if fast_math is None else bool(fast_math)
     if _state["arch"] == arch and _state["precision"] == precision and _state["fast_math"] == fast_math:
         return
@@ -65,14 +71,34 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     import contextlib
     import sys
     with contextlib.redirect_stdout(sys.stderr):  # keep Taichi's banner off stdout (JSON outputs)
-        _ti_init(arch, precision, kw)
+        _ti_init(ti.cpu if arch == "cpu" else gpu_backend(), precision, kw)
     from taichi.lang import impl
+    cfg = impl.current_cfg()
     # what Taichi compiles with, read back (Taichi 1.7.4 lets the argument win over TI_FAST_MATH)
-    _state.update(arch=arch, precision=precision, fast_math=bool(impl.current_cfg().fast_math))
+    _state.update(arch=arch, precision=precision, fast_math=bool(cfg.fast_math), backend=backend_name(cfg.arch))
 
 
-def _ti_init(arch, precision, kw):
-    ti.init(arch=ti.cpu if arch == "cpu" else ti.gpu, default_fp=ti.f64 if precision == "f64" else ti.f32,
+def backend_name(ti_arch) -> str:
+    """Taichi's name of a backend ('x64', 'arm64', 'cuda', 'vulkan')."""
+    from taichi._lib import core
+    return core.arch_name(ti_arch)
+
+
+def gpu_backend():
+    """The Taichi arch ``arch='gpu'`` runs on: CUDA where a CUDA driver answers, else Vulkan; a
+    ``ParameterError`` where neither does (Taichi would fall back to the CPU, or crash probing OpenGL)."""
+    from taichi.lang.misc import is_arch_supported
+
+    from .params import ParameterError
+    for candidate in (ti.cuda, ti.vulkan):
+        if is_arch_supported(candidate):
+            return candidate
+    raise ParameterError("arch = 'gpu': this machine has no usable GPU backend (neither a CUDA driver nor a "
+                         "Vulkan device answered); valid here: 'cpu'")
+
+
+def _ti_init(ti_arch, precision, kw):
+    ti.init(arch=ti_arch, default_fp=ti.f64 if precision == "f64" else ti.f32,
             default_ip=ti.i32, random_seed=0, offline_cache=True, log_level=ti.WARN, **kw)
 
 
@@ -94,9 +120,24 @@ def provenance() -> dict:
             cpu = next((line.split(":", 1)[1].strip() for line in f if line.startswith("model name")), cpu)
     except OSError:
         pass
-    return {**current(), "taichi": ".".join(map(str, ti.__version__)), "numpy": numpy.__version__,
-            "scipy": scipy.__version__, "shapely": shapely.__version__, "python": platform.python_version(),
-            "cpu": cpu}
+    out = {**current(), "taichi": ".".join(map(str, ti.__version__)), "numpy": numpy.__version__,
+           "scipy": scipy.__version__, "shapely": shapely.__version__, "python": platform.python_version(),
+           "cpu": cpu}
+    if _state["backend"] == "cuda":
+        out["gpu"] = _nvidia_gpu_name()
+    return out
+
+
+def _nvidia_gpu_name() -> str:
+    """The first GPU's name from ``nvidia-smi`` ('unknown' where it is missing or fails)."""
+    import subprocess
+    try:
+        r = subprocess.run(["nvidia-smi", "--query-gpu=name,driver_version", "--format=csv,noheader"],
+                           capture_output=True, text=True, timeout=20, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    lines = r.stdout.strip().splitlines()
+    return lines[0].strip() if r.returncode == 0 and lines else "unknown"
 
 
 def ensure() -> None:

@@ -63,7 +63,26 @@ def test_summary_records_what_made_the_numbers(tmp_path):
     ucs.run(out=tmp_path, progress=False)
     prov = json.loads((tmp_path / "summary.json").read_text())["provenance"]
     assert prov["fast_math"] is False and prov["arch"] == "cpu" and prov["precision"] == "f64"
+    assert prov["backend"] in ("x64", "arm64") and "gpu" not in prov  # the backend read back from Taichi
     assert prov["numpy"] == numpy.__version__ and prov["taichi"] == "1.7.4" and prov["cpu"]
+
+
+def test_gpu_without_a_gpu_is_a_clear_error_not_a_crash():
+    """On a machine without CUDA or Vulkan, ``--arch gpu`` names the parameter and its valid value
+    (Taichi's own ti.gpu probed OpenGL there and crashed the process with a segmentation fault).
+    Run in a subprocess, so that a crash fails this test and not the worker."""
+    import subprocess
+    import sys
+
+    import pytest
+    import taichi as ti
+    from taichi.lang.misc import is_arch_supported
+    if is_arch_supported(ti.cuda) or is_arch_supported(ti.vulkan):
+        pytest.skip("this machine has a GPU backend")
+    r = subprocess.run([sys.executable, "-m", "taichi_rock.cli", "bench", "--grains", "20", "--steps", "10",
+                        "--arch", "gpu"], capture_output=True, text=True, timeout=300, check=False)
+    assert r.returncode == 2, (r.returncode, r.stderr[-2000:])
+    assert "error: arch = 'gpu'" in r.stderr and "valid here: 'cpu'" in r.stderr
 
 
 def test_resume_keeps_the_float_mode_the_folder_was_made_with(tmp_path, monkeypatch, capsys):
