@@ -447,6 +447,22 @@ NOTES = """## What the lifetimes mean
 
   ![k0 = 0, seed 0, thesis resolution, strength reduction: failure at the smallest failed F](figures/tunnel_srm_thesis_k0_0_s0.png)
 
+- **At the thesis resolution with IEEE-strict arithmetic, 0.75 -> 1 is a tie too (session 26,
+  [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)).** Seeds 0-3, 1400-1469 grains
+  (`python -m scenarios.tunnel_series --k0 0.75,1 --resolution thesis --seeds 4 --srm-seeds 0
+  --strength-seeds 0 --out results/tunnel_thesis --doc docs/tunnel_thesis_075_1.md`, 8 runs of
+  504-1492 s, 75 min with two workers on a VM that ran `taichi-rock bench --grains 3000 --steps
+  20000` at 9.8e6 sub-contact updates/s, 0.55 x the strict page's): lifetimes 2.1e22 -> 1.0e22,
+  4.7e21 -> 3.0e22, 3.9e23 -> 3.4e22 and 5.2e22 -> 1.7e23 s, 2 rises and 2 falls (sign test p =
+  0.69 either way), geometric means 3.8e22 -> 3.7e22 s, every run collapsed after 630-1276 creep
+  steps. Seed 0 is the same grain structure as session 15's fast-math run (1423 grains; 2.4e22
+  -> 4.0e21 s there). With the 3 fast-math seeds of session 15 (2 falls of 3) the thesis
+  resolution gives 3 rises and 4 falls in 7 pairs: as at `coarse`, no rise from 0.75 to 1. The
+  pattern moves as at `coarse`: at k0 = 0.75 the near-wall failed length sits at the sidewalls
+  (0.57 of it, crown and invert 0.07), at k0 = 1 all round (0.35 / 0.31); 0.92 and 0.96 of the
+  failed length lie within one radius of the wall. The elastic check at this resolution gives
+  Kirsch sidewall ratios 0.93 and 0.89 (means over the seeds; 0.895 in session 7): the finer wall
+  reads the tangential stress 7-11 % below Kirsch, where `coarse` reads it 4-8 % above.
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
   (Table 4.5, [creep.md](creep.md)).
