@@ -22,6 +22,8 @@ import os
 
 import taichi as ti
 
+from .params import ParameterError
+
 _state = {"arch": None, "precision": None, "fast_math": None, "backend": None}
 _on_reset = []  # callbacks run when Taichi is reset (its fields and kernels are then gone)
 
@@ -53,7 +55,6 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     Calling again with the same settings does nothing; different settings reset Taichi,
     which invalidates every model built before.
     """
-    from .params import ParameterError
     if arch not in ("cpu", "gpu"):
         raise ParameterError(f"arch = {arch!r}; valid: 'cpu', 'gpu'")
     if precision not in ("f64", "f32"):
@@ -72,24 +73,18 @@ def init(arch: str = "cpu", precision: str = "f64", threads: int | None = None,
     import sys
     with contextlib.redirect_stdout(sys.stderr):  # keep Taichi's banner off stdout (JSON outputs)
         _ti_init(ti.cpu if arch == "cpu" else gpu_backend(), precision, kw)
+    from taichi._lib import core
     from taichi.lang import impl
     cfg = impl.current_cfg()
-    # what Taichi compiles with, read back (Taichi 1.7.4 lets the argument win over TI_FAST_MATH)
-    _state.update(arch=arch, precision=precision, fast_math=bool(cfg.fast_math), backend=backend_name(cfg.arch))
-
-
-def backend_name(ti_arch) -> str:
-    """Taichi's name of a backend ('x64', 'arm64', 'cuda', 'vulkan')."""
-    from taichi._lib import core
-    return core.arch_name(ti_arch)
+    # what Taichi compiles with and on, read back (Taichi 1.7.4 lets the argument win over
+    # TI_FAST_MATH; the backend is Taichi's name for it: 'x64', 'arm64', 'cuda', 'vulkan')
+    _state.update(arch=arch, precision=precision, fast_math=bool(cfg.fast_math), backend=core.arch_name(cfg.arch))
 
 
 def gpu_backend():
     """The Taichi arch ``arch='gpu'`` runs on: CUDA where a CUDA driver answers, else Vulkan; a
     ``ParameterError`` where neither does (Taichi would fall back to the CPU, or crash probing OpenGL)."""
     from taichi.lang.misc import is_arch_supported
-
-    from .params import ParameterError
     for candidate in (ti.cuda, ti.vulkan):
         if is_arch_supported(candidate):
             return candidate
@@ -129,7 +124,8 @@ def provenance() -> dict:
 
 
 def _nvidia_gpu_name() -> str:
-    """The first GPU's name from ``nvidia-smi`` ('unknown' where it is missing or fails)."""
+    """The first GPU's name and driver version from ``nvidia-smi`` ('unknown' where it is missing
+    or fails)."""
     import subprocess
     try:
         r = subprocess.run(["nvidia-smi", "--query-gpu=name,driver_version", "--format=csv,noheader"],

@@ -75,9 +75,14 @@ def test_gpu_without_a_gpu_is_a_clear_error_not_a_crash():
     import sys
 
     import pytest
-    import taichi as ti
-    from taichi.lang.misc import is_arch_supported
-    if is_arch_supported(ti.cuda) or is_arch_supported(ti.vulkan):
+
+    from taichi_rock import runtime
+    from taichi_rock.params import ParameterError
+    try:
+        runtime.gpu_backend()
+    except ParameterError:
+        pass
+    else:
         pytest.skip("this machine has a GPU backend")
     r = subprocess.run([sys.executable, "-m", "taichi_rock.cli", "bench", "--grains", "20", "--steps", "10",
                         "--arch", "gpu"], capture_output=True, text=True, timeout=300, check=False)
