@@ -132,6 +132,9 @@ class Tunnel(Scenario):
         "wall_grain_ratio": Option(0.125, "grain edge at the opening wall / d1 of the resolution", 0, 1,
                                    lo_open=True),
         "grading": Option(0.15, "growth of the grain edge per distance from the wall (m/m)", 0, None),
+        "graded_stiffness": Option(True, "contact kn, ks x d1 / (local grain edge) in the graded ring, so that "
+                                   "the modulus does not fall with the grain size (False: one kn, ks; the "
+                                   "tunnel pages before session 27)"),
         "kirsch_band_m": Option(0.0, "elastic check: zone centroids within this of the wall (0: 2 wall grains)",
                                 0, None, unit="m"),
         "load_increments": Option(10, "ramp: pressure increments, equilibrium after each", 1, None),
@@ -192,7 +195,16 @@ class Tunnel(Scenario):
         spec = geometry.plate_with_hole(W, W, D, segment_m=0.5 * hmin)
         size = lambda x, y: np.minimum(hmin + g * np.maximum(np.hypot(x - c[0], y - c[1]) - a, 0.0), d1)  # noqa
         tess = geometry.tessellate(spec, hmin, self.seed, size_function=size)
+        self._grading = (size, d1)
         return spec, tess, d2, hmin, np.array(c), a
+
+    def assemble(self, rock, spec, tess, d2):
+        """The assembly of ``geometry()``'s tessellation; with ``graded_stiffness`` the contact
+        stiffnesses scaled by d1 / h (``geometry.graded_stiffness_scale``)."""
+        asm = geometry.assemble(spec, rock, tess, self.seed, d2)
+        if self.opts["graded_stiffness"]:
+            asm.sc_stiffness_scale = geometry.graded_stiffness_scale(asm, *self._grading)
+        return asm
 
     def set_boundary_stress(self, model, s0):
         """Vertical boundary pressure s0 on top and bottom, k0 s0 on left and right."""
@@ -212,7 +224,7 @@ class Tunnel(Scenario):
         """Stage 1 on an unbreakable copy: Kirsch wall ratios (see the module docstring)."""
         o = self.opts
         el = self.rock.with_contact(tensile_strength_pa=UNBREAKABLE_PA, cohesion_pa=UNBREAKABLE_PA)
-        asm = geometry.assemble(spec, el, tess, self.seed, d2)
+        asm = self.assemble(el, spec, tess, d2)
         model = Model(asm, self.loading(asm, c, 1.0), self.settings)
         solver = Solver(model)
         prog.update(f"{self.name} elastic check (unbreakable copy)")
@@ -236,7 +248,7 @@ class Tunnel(Scenario):
         """The breakable model at zero load and the elastic check of its unbreakable copy.
         Returns (model, solver, assembly, u_wall, (wall grain edge, centre, radius), elastic)."""
         spec, tess, d2, hmin, c, a = self.geometry()
-        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
+        asm = self.assemble(self.rock, spec, tess, d2)
         model = Model(asm, self.loading(asm, c, 0.0), self.settings)
         solver = Solver(model)
         self.model, self.solver, self.assembly = model, solver, asm
@@ -310,7 +322,7 @@ class Tunnel(Scenario):
             raise ParameterError(f"resume: no checkpoint in {out} (option resume needs a folder with checkpoint.npz)")
         prog = Progress(progress)
         spec, tess, d2, hmin, c, a = self.geometry()
-        asm = geometry.assemble(spec, self.rock, tess, self.seed, d2)
+        asm = self.assemble(self.rock, spec, tess, d2)
         model = Model(asm, self.loading(asm, c, 0.0), self.settings)
         solver = Solver(model)
         creep = Creep(model, law, seed=self.seed)

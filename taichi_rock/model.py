@@ -122,6 +122,8 @@ class Model:
         t = a.sc_type
         get = lambda name: np.array([getattr(q, name) for q in tp])[t]  # noqa: E731
         kn, ks = get("normal_stiffness_pa_per_m"), get("shear_stiffness_pa_per_m")
+        if a.sc_stiffness_scale is not None:  # a graded tessellation (geometry.graded_stiffness_scale)
+            kn, ks = kn * a.sc_stiffness_scale, ks * a.sc_stiffness_scale
         self.kn.from_numpy(kn)
         self.ks.from_numpy(ks)
         self.jt.from_numpy(get("tensile_strength_pa"))

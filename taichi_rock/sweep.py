@@ -102,11 +102,15 @@ def _client(scheduler, n_workers):
 
 
 def _stale(spec, summary) -> str | None:
-    """Why a finished run cannot stand for ``spec`` now (None: it can): its rock changed, it was
-    made under another ``results_version``, or under the other floating-point mode."""
+    """Why a finished run cannot stand for ``spec`` now (None: it can): its rock changed, its
+    scenario gained an option since it ran, it was made under another ``results_version``, or
+    under the other floating-point mode."""
     from . import RESULTS_VERSION, runtime
     if _rock_changed(spec, summary):
         return "its rock's parameters changed since it ran"
+    added = _options_added(spec, summary)
+    if added:
+        return f"scenario {spec.scenario} gained option(s) {', '.join(added)} since it ran"
     version = summary.get("results_version", 1)
     if version != RESULTS_VERSION:
         return f"it ran under results_version {version}, now {RESULTS_VERSION}"
@@ -114,6 +118,20 @@ def _stale(spec, summary) -> str | None:
     if fast is not None and fast != runtime.default_fast_math():
         return f"it ran with fast_math = {fast}, this sweep uses {runtime.default_fast_math()}"
     return None
+
+
+def _options_added(spec, summary) -> list:
+    """Options the spec's scenario has now that the finished run's recorded ``options`` lack
+    (their defaults may change the numbers: e.g. the tunnel's ``graded_stiffness``, session 27).
+    Runs that recorded no options are taken as they are."""
+    recorded = summary.get("options")
+    if not isinstance(recorded, dict):
+        return []
+    import scenarios
+    try:
+        return sorted(set(scenarios.get(spec.scenario).options) - set(recorded))
+    except Exception:  # an unknown scenario: let the run itself report it
+        return []
 
 
 def _rock_changed(spec, summary) -> bool:

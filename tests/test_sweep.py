@@ -96,3 +96,19 @@ def test_a_run_from_another_results_version_or_float_mode_is_rerun():
     assert _stale(spec, same) is None
     assert "results_version 2" in _stale(spec, {**same, "results_version": 2})
     assert "fast_math" in _stale(spec, {**same, "provenance": {"fast_math": not runtime.default_fast_math()}})
+
+
+def test_a_run_made_before_its_scenario_gained_an_option_is_rerun():
+    """The tunnel gained ``graded_stiffness`` (default on: other numbers) in session 27; a finished
+    tunnel run whose recorded options lack it must not stand for a run with the new default."""
+    import scenarios
+    from taichi_rock import RESULTS_VERSION, runtime
+    from taichi_rock.sweep import _stale
+    spec = RunSpec("tunnel", rock="kirchberg", resolution="coarse", options={"k0": 1.0})
+    now = scenarios.get("tunnel").resolve_options({"k0": 1.0})
+    same = {"results_version": RESULTS_VERSION, "provenance": {"fast_math": runtime.default_fast_math()},
+            "options": now}
+    assert _stale(spec, same) is None
+    old = {**same, "options": {k: v for k, v in now.items() if k != "graded_stiffness"}}
+    assert "graded_stiffness" in _stale(spec, old)
+    assert _stale(spec, {k: v for k, v in same.items() if k != "options"}) is None  # nothing recorded

@@ -83,6 +83,17 @@ def test_kirsch_k0_025_large_plate_crown(k0_025_large):
     assert k0_025_large["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
 
 
+def test_a_fine_wall_reads_kirsch_only_with_graded_contact_stiffness():
+    """Wall grains of 0.125 mm (d1 / 32) at coarse: with one kn the fine ring is softer than the
+    rock and sheds hoop stress (measured 0.931 x Kirsch at the sidewall); with kn, ks x d1 / h
+    (``graded_stiffness``, the default) it reads the finite plate's concentration (1.050)."""
+    fine = {"wall_grain_ratio": 0.03125, "grading": 0.5}
+    off = elastic(1.0, graded_stiffness=False, **fine)["kirsch_sidewall_ratio"]
+    on = elastic(1.0, **fine)["kirsch_sidewall_ratio"]
+    assert off < 0.95
+    assert on == pytest.approx(1.0, abs=0.10) and on > off + 0.08
+
+
 def test_hole_larger_than_plate():
     with pytest.raises(ParameterError, match="hole_diameter_m"):
         Tunnel(rock="kirchberg", resolution="coarse", options={"hole_diameter_m": 0.06})
