@@ -96,6 +96,20 @@ def grain_sizes_for(rock, resolution):
     return grain_edge_from(resolution), None
 
 
+def series_options(cls, items, fixed: dict) -> dict:
+    """A series script's ``--set NAME=VALUE`` items as checked options of scenario class ``cls``
+    (SystemExit with the message on a bad one); ``fixed``: option name -> why the series sets it."""
+    from taichi_rock.cli import _parse_sets
+    given = _parse_sets(items)
+    for k in sorted(set(given) & set(fixed)):
+        raise SystemExit(f"error: --set {k}: {fixed[k]}")
+    try:
+        full = cls.resolve_options(given)
+    except ParameterError as e:
+        raise SystemExit(f"error: {e}")
+    return {k: full[k] for k in given}
+
+
 class Scenario:
     name = "scenario"
     description = ""

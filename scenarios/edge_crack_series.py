@@ -35,7 +35,7 @@ import time
 import numpy as np
 
 from taichi_rock import io, runtime
-from taichi_rock.params import ParameterError
+from .base import series_options
 
 THEORY_CSV = pathlib.Path(__file__).resolve().parents[1] / "taichi_rock" / "labdata" / "thesis_theory_results.csv"
 UDEC_CSV = THEORY_CSV.with_name("thesis_udec_results.csv")
@@ -209,16 +209,7 @@ def run_series(out, options=None, sensitivity=False, k_check=False, progress=Tru
 
 def _parse_sets(items):
     from scenarios.edge_crack import EdgeCrack
-    from taichi_rock.cli import _parse_sets as parse
-    given = parse(items)
-    for k in ("a0_m", "stress_pa"):
-        if k in given:
-            raise SystemExit(f"error: --set {k} is fixed per point by Tables 4.2 / 4.3")
-    try:
-        full = EdgeCrack.resolve_options(given)
-    except ParameterError as e:
-        raise SystemExit(f"error: {e}")
-    return {k: full[k] for k in given}
+    return series_options(EdgeCrack, items, {k: "fixed per point by Tables 4.2 / 4.3" for k in ("a0_m", "stress_pa")})
 
 
 def main(argv=None) -> int:

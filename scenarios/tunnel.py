@@ -4,7 +4,12 @@ under constant boundary stresses (thesis Section 5.3, Figs. 5.5, 5.6).
 Specimen (Sec. 5.3.1): a square plate ``width_m`` W0 = 50 mm with a central circular opening
 ``hole_diameter_m`` D0 = 12.5 mm, rock preset ``kirchberg``. The grains are graded: edge
 ``wall_grain_ratio`` x d1 at the opening wall, growing by ``grading`` m per m of distance from
-the wall up to the resolution's d1 (``coarse``: d1 = 4 mm, 0.5 mm at the wall). Loading:
+the wall up to the resolution's d1 (``coarse``: d1 = 4 mm, 0.5 mm at the wall). With
+``graded_stiffness`` (default) the contact stiffnesses kn, ks are multiplied by d1 / h(x), h the
+local grain edge (``geometry.graded_stiffness_scale``): with one kn (Pa/m) the fine ring would
+be softer than the rock (each grain boundary adds a compliance 1 / kn, and there are 1 / h of
+them per metre) and shed hoop stress, reading 0.89 x Kirsch at the thesis resolution's 0.135 mm
+wall grains (session 27; 1.07 with the scaling, the finite plate's concentration). Loading:
 pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
 the option; the model is tension positive), held constant; the bottom-centre node is held in
 x and y and the top-centre node in x (no rigid-body modes, no load carried: the pressures

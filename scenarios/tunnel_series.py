@@ -25,6 +25,9 @@ import numpy as np
 from taichi_rock import io
 from taichi_rock.sweep import RunSpec, run_sweep
 
+from .base import series_options
+from .tunnel import Tunnel
+
 K0 = (0.0, 0.25, 0.75, 1.0)
 
 
@@ -254,7 +257,7 @@ def lifetime_section(table) -> list[str]:
     L.append("| k0 | lifetime per seed (s) | creep steps | failed contacts at the end (tension / shear) | "
              "failed length within 30 deg of vertical | tension share of failed length | share of failed length "
              "within one radius of the wall (of that: sidewalls / crown and invert, 1/3 each if uniform) | "
-             "Kirsch sidewall ratio | wall time (s) |")
+             "Kirsch ratio sidewall / crown (seed means) | wall time (s) |")
     L.append("|---|---|---|---|---|---|---|---|---|")
     for k0, rows in sorted(table.items()):
         life = ", ".join(f"> {r['lifetime_s']:.3g}" if r["censored"] else f"{r['lifetime_s']:.3g}" for r in rows)
@@ -262,7 +265,8 @@ def lifetime_section(table) -> list[str]:
         near, where = _near_wall_cells(rows)
         wall = f"{near} ({where})"
         L.append(f"| {k0:g} | {life} | {', '.join(str(r['creep_steps']) for r in rows)} | {fc} | {vert} | {tens} | "
-                 f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} | "
+                 f"{wall} | {_f(_mean([r['kirsch_sidewall_ratio'] for r in rows]), '.3f')} / "
+                 f"{_f(_mean([r.get('kirsch_crown_ratio') for r in rows]), '.3f')} | "
                  f"{sum(r['wall_time_s'] for r in rows):.0f} |")
     L.append("")
     return L
@@ -291,6 +295,14 @@ def safety_predicts_lifetime_section(table, srm) -> list[str]:
     return L
 
 
+def stiffness_note(run) -> str:
+    """How the run's contact stiffness was set in the graded ring round the opening."""
+    if run.get("options", {}).get("graded_stiffness", False):
+        return "contact stiffnesses x d1 / h in the graded ring (`graded_stiffness`, the default since session 27)"
+    return ("one contact stiffness throughout (made before session 27's `graded_stiffness`; the fine wall ring "
+            "is softer than the rock: `--set graded_stiffness=false` reproduces it)")
+
+
 def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
     """The series page: lifetimes, the decisive waits, strength reduction and the time-independent
     test, the pictures, then ``notes`` (default the hand-written ``NOTES`` of the full series)."""
@@ -300,9 +312,10 @@ def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
     n = len(next(iter(table.values())))
     L = ["# Tunnel under constant stress: lifetime and crack pattern vs k0 (thesis Section 5.3)\n"]
     k0_arg = "" if tuple(sorted(table)) == K0 else f" --k0 {','.join(f'{k:g}' for k in sorted(table))}"
+    sets = "".join(f" --set {it}" for it in getattr(a, "set", []) or [])
     L.append(f"Regenerate with `python -m scenarios.tunnel_series{k0_arg} --resolution {a.resolution} --seeds {a.seeds} "
-             f"--t-max {a.t_max:g} --strength-seeds {a.strength_seeds} --srm-seeds {a.srm_seeds} --out {a.out} --doc "
-             f"{a.doc}` ({len(runs)} runs; their own wall times add up to "
+             f"--t-max {a.t_max:g} --strength-seeds {a.strength_seeds} --srm-seeds {a.srm_seeds}{sets} --out {a.out} "
+             f"--doc {a.doc}` ({len(runs)} runs; their own wall times add up to "
              f"{sum(r['wall_time_s'] for r in runs):.0f} s on this 2-core machine, two Dask workers at once and "
              "other jobs beside them: upper bounds; finished runs in the output folder are reused). Scenario "
              "`tunnel` (`scenarios/tunnel.py`; its docstring states the geometry, the Kirsch check and the "
@@ -312,8 +325,8 @@ def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
              f"{r0['hole_diameter_m'] * 1e3:g} mm opening, s0 = {r0['s0_pa'] / 1e6:g} MPa vertical and k0 s0 "
              f"horizontal held constant, Hillig-Charles set {r0['law_set']} (Table 4.6), resolution "
              f"`{a.resolution}` ({r0['n_grains']} grains for seed 0 at k0 = {min(table):g}, grain edge "
-             f"{r0['wall_grain_edge_m'] * 1e3:g} mm at the wall), time limit {a.t_max:g} s. Seeds 0..{n - 1} "
-             "(the same seed is the same grain structure at every k0).\n")
+             f"{r0['wall_grain_edge_m'] * 1e3:g} mm at the wall), {stiffness_note(r0)}, time limit {a.t_max:g} s. "
+             f"Seeds 0..{n - 1} (the same seed is the same grain structure at every k0).\n")
     L += lifetime_section(table)
     L += decisive_wait_section(table, a.out)
     if srm:
@@ -534,6 +547,12 @@ NOTES = """## What the lifetimes mean
 """
 
 
+def parse_sets(items) -> dict:
+    """``--set NAME=VALUE`` items as tunnel options, checked (k0, mode and t_max_s are the series')."""
+    why = "set by the series (use --k0, --t-max)"
+    return series_options(Tunnel, items, {"k0": why, "mode": why, "t_max_s": why})
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m scenarios.tunnel_series", description=__doc__.split("\n\n")[0])
     p.add_argument("--resolution", default="coarse")
@@ -548,16 +567,20 @@ def main(argv=None):
                    help="comma list of k0 values, a subset of 0,0.25,0.75,1 (default all four; a subset writes "
                         "its page without the full series' notes and pictures, as does a --resolution other "
                         "than coarse)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="tunnel option for every run (not k0, mode, t_max_s); the run folders' names carry it")
     a = p.parse_args(argv)
     k0s = parse_k0(a.k0)
+    sets = parse_sets(a.set)
     out = pathlib.Path(a.out)
     common = dict(rock="kirchberg", resolution=a.resolution)
-    specs = [RunSpec("tunnel", seed=s, options={"k0": k0, "t_max_s": a.t_max, "checkpoint_every_s": 0.0},
-                     name=f"k0_{k0:g}_s{s}", **common) for k0 in k0s for s in range(a.seeds)]
-    specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "strength"}, name=f"strength_k0_{k0:g}_s{s}",
-                      **common) for k0 in k0s for s in range(a.strength_seeds)]
-    specs += [RunSpec("tunnel", seed=s, options={"k0": k0, "mode": "srm"}, name=f"srm_k0_{k0:g}_s{s}", **common)
-              for k0 in k0s for s in range(a.srm_seeds)]
+    sfx = "".join(f"_{k}={v}" for k, v in sorted(sets.items()))  # runs with other options: other folders
+    specs = [RunSpec("tunnel", seed=s, options={**sets, "k0": k0, "t_max_s": a.t_max, "checkpoint_every_s": 0.0},
+                     name=f"k0_{k0:g}_s{s}{sfx}", **common) for k0 in k0s for s in range(a.seeds)]
+    specs += [RunSpec("tunnel", seed=s, options={**sets, "k0": k0, "mode": "strength"},
+                      name=f"strength_k0_{k0:g}_s{s}{sfx}", **common) for k0 in k0s for s in range(a.strength_seeds)]
+    specs += [RunSpec("tunnel", seed=s, options={**sets, "k0": k0, "mode": "srm"}, name=f"srm_k0_{k0:g}_s{s}{sfx}",
+                      **common) for k0 in k0s for s in range(a.srm_seeds)]
     rows = run_sweep(specs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
     bad = [r for r in rows if r["status"] == "failed"]
     if bad:
@@ -588,7 +611,7 @@ def main(argv=None):
         folders += [(f"srm_k0_{k0:g}_s0", f"k0 = {k0:g}, seed 0, strength reduction, smallest failed F")
                     for k0 in (0.0, 1.0)]
     for name, label in folders:
-        r = render.render_folder(out / name)
+        r = render.render_folder(out / f"{name}{sfx}")
         dst = fig / f"tunnel_{name}_final.png"
         shutil.copyfile(r.get("peak", r["final"]) if name.startswith("srm") else r["final"], dst)
         pics.append((f"{label}: final crack pattern", str(dst)))

@@ -283,3 +283,13 @@ def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
     for bad in ("0.5,1", "1", "one"):
         with pytest.raises(ParameterError, match="--k0"):
             parse_k0(bad)
+
+
+def test_series_set_checks_its_options_and_pages_say_how_the_stiffness_was_set():
+    from scenarios.tunnel_series import parse_sets, stiffness_note
+    assert parse_sets(["graded_stiffness=false", "grading=0.2"]) == {"graded_stiffness": False, "grading": 0.2}
+    for bad, says in ((["k0=1"], "set by the series"), (["grading=-1"], "grading"), (["kn=1"], "unknown option")):
+        with pytest.raises(SystemExit, match=says):
+            parse_sets(bad)
+    assert "d1 / h" in stiffness_note({"options": {"graded_stiffness": True}})
+    assert "one contact stiffness" in stiffness_note({"options": {"k0": 1.0}})  # a run made before the option
