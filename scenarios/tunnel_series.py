@@ -372,114 +372,51 @@ discussion are in `docs/tunnel.md`.
 
 NOTES = """## What the lifetimes mean
 
-- **Every run collapses once the time limit allows it (session 14), at k0 >= 0.25 after geologic
-  times.** Pages before session 14 stopped the creep at 1e16 s, where every k0 >= 0.25 run was
-  still standing after 1-14 creep steps, and read that as "no collapse". With the limit at 1e60 s
-  (now the default of `tunnel` and of this series) all 48 runs collapse (table above).
-- **The lifetime rises with k0 up to 0.75, not beyond (session 15, 12 seeds).** From 0 to 0.25
-  and from 0.25 to 0.75 it rises in every one of 12 seeds (p = 0.00024 each). From 0.75 to 1 it
-  falls in 8 of 12 seeds (geometric means 9.8e25 -> 3.3e25 s; one-sided sign test of the falls
-  p = 0.19): a tie, leaning to a fall. With 6 seeds (session 14) the same pair was 4 rises and
-  2 falls. The thesis's monotone rise is therefore reproduced from 0 to 0.75 only.
-- **With 48 seeds and IEEE-strict arithmetic the pair 0.75 -> 1 is still a tie, leaning to a
-  fall (session 25, [tunnel_k0_075_1.md](tunnel_k0_075_1.md)).** Results version 3 (strict
-  floating point: other realisations of the same seeds than the fast-math runs above;
-  `python -m scenarios.tunnel_series --k0 0.75,1 --seeds 48 --srm-seeds 24 --strength-seeds 0`,
-  144 runs, 36 min with two workers). The lifetime falls in 28 of 48 seeds (one-sided sign test
-  of the falls p = 0.16; share of rises 0.42, 95 % interval 0.28-0.57): seeds 0-23 give 9 rises
-  and 15 falls, seeds 24-47 11 and 13. Median log10 ratio -0.29; geometric means 2.5e26 ->
-  1.3e26 s, with two runs still standing at 1e60 s after 121-141 creep steps (k0 = 0.75 seed 32,
-  k0 = 1 seed 24), counted at that bound. A Wilcoxon signed-rank test on the log ratios, chosen
-  after the sign test had been seen, gives one-sided p = 0.015 for seeds 0-23 and 0.031 for all 48;
-  the pre-stated sign test stays the verdict. The factor of safety (seeds 0-23) falls in 16 of 24
-  (means 5.16 -> 5.02, p = 0.076) and ranks the lifetimes seed by seed (Spearman +0.76 and +0.61
-  at k0 = 0.75 and 1, +0.68 over the 48 pairs, p = 1e-7). Seeds 0-23 were run twice, on two VMs
-  of the same kind (AMD EPYC), and gave the same lifetimes and factors of safety to the printed
-  digits. The thesis's rise from 0.75 to 1 is not reproduced: this model gives a tie or a small
-  fall there.
-- **The creep pattern changes with k0 as the thesis describes** (means over 12 seeds, table above):
-  the tension share of the failed length falls from 0.60 (k0 = 0) to 0.20 (k0 = 1), the share
-  within 30 deg of vertical from 0.58 to 0.34 (0.33 for all contacts: no preferred direction), and
-  the share within one radius of the wall rises from 0.39 to 0.81, spread round the opening at
-  k0 = 1 (sidewalls 0.34, crown and invert 0.32 of it): shear cracks around the opening, the
-  thesis's "approximate circle" (picture below).
-- **Strength reduction says the same, independently of the creep law (session 15).** The factor
-  of safety at the held s0 (table above) is 1.27, 3.30, 5.73 and 5.33 for k0 = 0, 0.25, 0.75, 1
-  (means over 12 seeds): it rises in 12 of 12 seeds from 0 to 0.25 and from 0.25 to 0.75, and
-  falls from 0.75 to 1 in 9 of 12 (p = 0.073; k0 = 1 / k0 = 0.75 = 0.93 on average). Seed by seed
-  the factor of safety predicts the creep lifetime: Spearman rank correlation of F with
-  log(lifetime) over the 12 seeds 0.61 (p = 0.035), 0.85 (p < 0.001) and 0.70 (p = 0.012) at
-  k0 = 0.25, 0.75 and 1 (0.12 at k0 = 0, where the lifetimes span 1e-2 to 5e13 s and the crown
-  cracks open on loading); over all 48 pairs 0.94. So a 40-70 s strength-reduction run ranks the
-  grain structures as the creep runs do, and where k0 = 1 lives less long than k0 = 0.75, it is
-  also less safe without any time. A Mohr-Coulomb continuum would not do this: its wall fails
-  first where the tangential stress is largest, (3 - k0) s0 = 135 MPa at the k0 = 0.75 sidewalls
-  against 2 s0 = 120 MPa all round at k0 = 1, so its factor of safety would rise from 0.75 to 1.
-  In this model the opening collapses when the damaged zone round it runs away, and at k0 = 1
-  that zone is a whole ring (near-wall failed length 0.33 / 0.33 at sidewalls / crown and invert)
-  with no less-loaded part left to carry the load round it; at k0 = 0.75 the crown and invert carry
-  1.25 s0. This is an interpretation, not isolated by a run. What the creep curves do show
-  (session 16, table "When the lifetime is decided"): the lifetime is not set by the first
-  contact to fail under the elastic stresses (Spearman of log lifetime with log time of the first
-  failure +0.08 at k0 = 0.75, -0.37 at k0 = 1), but late, by one long wait (a third to a half of
-  the whole lifetime) that begins when about 420 contacts, three quarters of those failed at
-  collapse, are already broken at both k0. So the wall stresses of the intact opening (Kirsch:
-  135 vs 120 MPa) cannot rank these lifetimes: they are decided inside the damaged zone.
-- **Strength reduction gives the time-independent patterns the thesis compares with (session
-  15).** At the smallest failed F: k0 = 0 fails by vertical tensile fractures from crown and invert
-  (tension share 0.52, 0.53 of the failed length within 30 deg of vertical, 0.46 of the near-wall
-  part at crown and invert), k0 = 1 by a ring of shear cracks round the opening (tension share 0.05,
-  0.34 within 30 deg of vertical, i.e. no preferred direction; 0.70 within one radius of the wall,
-  spread 0.33 / 0.33): the two patterns of Fig. 5.6 (right, after Zhu et al. 2005), pictures
-  below. At k0 = 0 the factor of safety (1.27) is near the load factor at which the strength mode
-  collapses the opening (78 MPa / 60 MPa = 1.30, seed 0; F = 1.33 for that seed): the crown
-  tension scales with J_T either way.
-- **At the thesis resolution the order is the same as at `coarse` (session 14).** 1423 grains, 10,625 contacts,
-  seed 0 (`taichi-rock run tunnel --resolution thesis --set k0=K`, 361-400 s each with two runs
-  side by side): lifetimes 4.7 s, 7.6e18 s, 2.4e22 s and 4.0e21 s for k0 = 0, 0.25, 0.75, 1,
-  rising up to 0.75 and falling from 0.75 to 1 (as in 8 of the 12 coarse seeds). The pattern moves
-  as at `coarse`: tension share of the failed length 0.58, 0.57, 0.49, 0.44; share within 30 deg
-  of vertical 0.56, 0.49, 0.34, 0.32 (all contacts 0.35); share within one radius of the wall
-  0.40, 0.81, 0.91, 0.99. At k0 = 1, 2,314 contacts fail (1,038 tension, 1,276 shear) in a ring
-  round the opening, a quarter of them at the sidewalls and 37 % at crown and invert.
-- **At the thesis resolution, strength reduction and two more creep seeds (session 15).** 1423
-  grains, 10,625 contacts (`taichi-rock run tunnel --resolution thesis --srm --set k0=K --set
-  srm_tolerance=0.1`, 200-385 s each with two runs side by side; creep runs `taichi-rock run
-  tunnel --resolution thesis --seed S --set k0=K`, 172-515 s). Seed 0: factors of safety 1.09,
-  2.34, 3.59 and 3.41 for k0 = 0, 0.25, 0.75, 1: the shape of `coarse` (1.27, 3.30, 5.73, 5.33),
-  lower throughout, and the order of that seed's creep lifetimes. From 0.75 to 1 over seeds 0, 1,
-  2: factor of safety 3.59 -> 3.41, 3.91 -> 3.47, 4.59 -> 4.41 (falls in 3 of 3, ratios 0.89-0.96);
-  creep lifetime 2.4e22 -> 4.0e21, 6.6e21 -> 7.0e21, 1.5e24 -> 1.1e23 s (falls in 2 of 3). So the
-  finer model confirms the coarse finding: k0 = 1 is not safer than k0 = 0.75 in this model, with or
-  without time. Patterns at the smallest failed F, seed 0: k0 = 0 tension share 0.49 and 0.54 of
-  the failed length within 30 deg of vertical (all contacts 0.35); k0 = 1 tension share 0.16, 0.31
-  within 30 deg, 0.89 within one radius of the wall, 0.34 / 0.31 of it at sidewalls / crown and
-  invert: a ring of 3,510 failed contacts round the opening, the thesis's "approximate circle".
-
-  ![k0 = 1, seed 0, thesis resolution, strength reduction: failure at the smallest failed F](figures/tunnel_srm_thesis_k0_1_s0.png)
-
-  ![k0 = 0, seed 0, thesis resolution, strength reduction: failure at the smallest failed F](figures/tunnel_srm_thesis_k0_0_s0.png)
-
-- **At the thesis resolution with IEEE-strict arithmetic, 0.75 -> 1 is a tie too (session 26,
-  [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)).** Seeds 0-3, 1400-1469 grains
-  (`python -m scenarios.tunnel_series --k0 0.75,1 --resolution thesis --seeds 4 --srm-seeds 0
-  --strength-seeds 0 --out results/tunnel_thesis --doc docs/tunnel_thesis_075_1.md`, 8 runs of
-  504-1492 s, 75 min with two workers on a VM that ran `taichi-rock bench --grains 3000 --steps
-  20000` at 9.8e6 sub-contact updates/s, 0.55 x the strict page's): lifetimes 2.1e22 -> 1.0e22,
-  4.7e21 -> 3.0e22, 3.9e23 -> 3.4e22 and 5.2e22 -> 1.7e23 s, 2 rises and 2 falls (sign test p =
-  0.69 either way), geometric means 3.8e22 -> 3.7e22 s, every run collapsed after 630-1276 creep
-  steps. Seed 0 is the same grain structure as session 15's fast-math run (1423 grains; 2.4e22
-  -> 4.0e21 s there). With the 3 fast-math seeds of session 15 (2 falls of 3) the thesis
-  resolution gives 3 rises and 4 falls in 7 pairs: as at `coarse`, no rise from 0.75 to 1. The
-  pattern moves as at `coarse`: at k0 = 0.75 the near-wall failed length sits at the sidewalls
-  (0.57 of it, crown and invert 0.07), at k0 = 1 all round (0.35 / 0.31); 0.92 and 0.96 of the
-  failed length lie within one radius of the wall. The elastic check at this resolution gives
-  Kirsch sidewall ratios 0.93 and 0.89 (means over the seeds; 0.895 in session 7): the finer wall
-  reads the tangential stress 7-11 % below Kirsch, where `coarse` reads it 4-8 % above.
+- **Since session 27 the contact stiffness follows the grain size (`graded_stiffness`).** The
+  grains are graded round the opening (0.5 mm at the wall at `coarse`, 0.135 mm at `thesis`, d1 =
+  4 mm and 1.08 mm away from it). With one contact stiffness kn (Pa/m) every grain boundary adds a
+  compliance 1 / kn and a path through fine grains crosses more of them: the wall ring was softer
+  than the rock and shed hoop stress. On the unbreakable elastic copy at the thesis resolution
+  (k0 = 1, seed 0) the tangential stress at the sidewall was 0.89 x Kirsch within 0.27 mm of the
+  wall, 0.93-0.94 out to 1 mm and 1.00-1.08 beyond; with kn, ks x d1 / h (h the local grain edge)
+  it is 1.06-1.10 within 1 mm and 1.05 beyond, the finite plate's concentration (the far field
+  carries 62.7 MPa for the 60 MPa applied). Kirsch ratios at k0 = 1, thesis resolution, seeds 0-3:
+  sidewall 1.069, 1.046, 1.037, 1.123 (mean 1.069; 0.886 before), crown 1.110, 1.123, 1.018, 0.948
+  (mean 1.050). A fine wall at `coarse` (0.125 mm, `--set wall_grain_ratio=0.03125 --set
+  grading=0.5`, tests/test_tunnel.py) reads 0.931 x Kirsch with one kn and 1.050 with the scaling,
+  and 0.5 mm grains with one kn have 0.53 x the modulus of 2 mm grains, 0.95 x with kn x 4
+  (tests/test_graded_stiffness.py). The tables above are the graded model; the one-kn series of
+  sessions 14-26 and its discussion are [tunnel_one_kn.md](tunnel_one_kn.md) (`--set
+  graded_stiffness=false`).
+- **The order with k0 is unchanged by it (session 27, 12 seeds, strict).** From 0 to 0.25 and from
+  0.25 to 0.75 the lifetime rises in every one of 12 seeds, as before; from 0.75 to 1 it falls in 9
+  of 12 (one-sided sign test of the falls p = 0.073; one kn: 8 of 12, session 15, and 28 of 48,
+  session 25, [tunnel_k0_075_1.md](tunnel_k0_075_1.md)): a tie leaning to a fall. Geometric
+  means 1.6e7, 8.0e22, 1.2e26 and 3.6e25 s for k0 = 0, 0.25, 0.75, 1 (one kn: 3.8e6, 1.1e23,
+  9.8e25, 3.3e25 s): the stiffer wall moves single seeds by up to two orders of magnitude (k0 =
+  0.75, seed 0: 2.2e25 -> 1.4e27 s), not the means. The thesis's rise from 0.75 to 1 is still not
+  reproduced, so the soft wall ring was not its cause.
+- **The pattern is unchanged too** (means over 12 seeds, table above): tension share of the
+  failed length 0.63 at k0 = 0 and 0.19 at k0 = 1 (one kn: 0.60, 0.20), share within 30 deg of
+  vertical 0.59 and 0.34 (0.58, 0.34; all contacts 0.33): two vertical tensile fractures from
+  crown and invert at k0 = 0, shear cracks all round the opening at k0 = 1 (pictures below).
+- **At the thesis resolution too (session 27, seeds 0-1,
+  [tunnel_thesis_graded_075_1.md](tunnel_thesis_graded_075_1.md)).** 1423-1469 grains; lifetimes
+  1.4e23 -> 6.4e22 and 2.3e22 -> 2.0e22 s from k0 = 0.75 to 1 (2 falls; one kn, seeds 0-3: 2
+  rises and 2 falls), 886-1302 creep steps, 30-60 min a run with four runs on two cores. The
+  Kirsch ratios of these runs: sidewall 1.105 / 1.058 and crown 1.037 / 1.116 at k0 = 0.75 / 1.
+- **Before session 27 (one kn, [tunnel_one_kn.md](tunnel_one_kn.md)).** The same order at the
+  thesis resolution (seeds 0-3, strict: 2 rises and 2 falls from 0.75 to 1,
+  [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)), and strength reduction gave it without any
+  creep law: factors of safety 1.27, 3.30, 5.73, 5.33 for k0 = 0, 0.25, 0.75, 1 (12 seeds), seed by
+  seed ranking the creep lifetimes (Spearman 0.61-0.85 at k0 >= 0.25). The interpretation kept
+  there: at k0 = 1 the damaged zone is a whole ring with no less-loaded part to carry the load
+  round it, while at k0 = 0.75 crown and invert carry 1.25 s0; not isolated by a run.
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
   (Table 4.5, [creep.md](creep.md)).
-  At the k0 >= 0.25 walls it is extrapolated to 5e21-5e27 s, beyond the age of the universe
+  At the k0 >= 0.25 walls it is extrapolated to 2e21-3e27 s (table above; one kn: 5e21-5e27 s),
+  beyond the age of the universe
   (4.4e17 s): the model says these openings do not creep to failure in any engineering time, and
   the thesis's ordering survives, up to k0 = 0.75, as an ordering of those extrapolations (the
   thesis printed no lifetimes). Uniaxial creep at the k0 = 1 wall's stress gives the same picture (sessions 10 and
@@ -488,13 +425,14 @@ NOTES = """## What the lifetimes mean
   R = 0.62 (`taichi-rock run creep-ucs --rock kirchberg --resolution coarse --set load_ratio=R
   --set t_max_s=1e100`, 24-30 s each; session 10 stopped both at 1e16 s). The lab specimens ran
   out at 0.73-0.84 within 1-2 months (Table 4.5), consistent with either. The opening at k0 = 1
-  lives about 2e9 times longer (geometric mean over 12 seeds, against R = 0.62) than a uniaxial
+  lives about 2e9 times longer (one kn, geometric mean over 12 seeds, against R = 0.62) than a uniaxial
   specimen at its wall stress:
   that stress falls off within a radius of the wall, and the rock round it confines the damaged ring.
 
 ## What this does not show
 
-- **At `coarse`, confinement makes this model far too strong when the load is raised.** With
+- **At `coarse`, confinement makes this model far too strong when the load is raised** (measured
+  with one kn, sessions 7-15; not rerun with `graded_stiffness`). With
   k0 >= 0.25 the opening does not collapse up to s0 = 300 MPa in the mode `strength` test, and at
   k0 = 0.75 and 1 almost no contact fails there (the wall's tangential stress is then about
   2 s0 = 600 MPa, three times the UCS of the same model). Raised further (seed 0, `--set max_load_factor=30 --set
@@ -516,7 +454,8 @@ NOTES = """## What the lifetimes mean
   444 s beside other runs) it does not collapse up to 300 MPa either: 446 failures (38 tension,
   408 shear; 93 % of the failed length in shear, 98 % within the near-wall band, spread round the
   opening: 28 % sidewall, 40 % crown), so the shear damage round the opening forms but does not
-  coalesce; the elastic check there gives Kirsch ratios 0.895 (sidewall) and 0.924 (crown). Real rock spalls at a wall
+  coalesce; the elastic check there gave Kirsch ratios 0.895 (sidewall) and 0.924 (crown), the soft
+  wall ring that `graded_stiffness` removes (1.07 / 1.05 now, above). Real rock spalls at a wall
   stress well below this; spalling needs extension cracks parallel to the wall, which this
   model's unbreakable grains barely produce there (cause not isolated). Breakable grains
   ([column_lock.md](column_lock.md)) do not change this at `coarse`. k0 = 1, seed 0, grains cut
@@ -527,7 +466,7 @@ NOTES = """## What the lifetimes mean
   contacts' friction (tan(phi) 1.2 and more) holds whatever shear the wall's stress state gives
   them, on grain boundaries and on chords alike.
 
-- **Softened contact friction does not make it collapse either (session 13).** The preset fitted to
+- **Softened contact friction does not make it collapse either (session 13, one kn).** The preset fitted to
   the triaxial peaks at the thesis resolution, `kirchberg-calibrated-confined` (tan(phi) / (1 +
   sigma_n / 400 MPa); triaxial peaks within 5 % of the lab at s3 = 10-30 MPa, docs/calibration.md),
   in the time-independent test at the thesis resolution (1423 grains, 10,625 contacts, seed 0;
