@@ -186,21 +186,29 @@ class Tunnel(Scenario):
                                  f"srm_f_max = {o['srm_f_max']:g}]")
 
     # ------------------------------------------------------------ set-up
+    def grading(self):
+        """(h(x, y), d1, wall grain edge): the local grain edge of the graded tessellation, from the
+        wall edge ``wall_grain_ratio`` x d1 growing by ``grading`` m/m up to the resolution's d1."""
+        o = self.opts
+        d1, _ = self.grain_sizes()
+        W, D = o["width_m"], o["hole_diameter_m"]
+        a, c, g = 0.5 * D, 0.5 * W, o["grading"]
+        hmin = min(o["wall_grain_ratio"] * d1, 0.25 * (0.5 * (W - D)))
+        size = lambda x, y: np.minimum(hmin + g * np.maximum(np.hypot(x - c, y - c) - a, 0.0), d1)  # noqa
+        return size, d1, hmin
+
     def geometry(self):
         o = self.opts
         d1, d2 = self.grain_sizes()
         W, D = o["width_m"], o["hole_diameter_m"]
         a = 0.5 * D
-        hmin = min(o["wall_grain_ratio"] * d1, 0.25 * (0.5 * (W - D)))
         if d1 > 0.5 * (W - D):
             raise ParameterError(f"grain edge d1 = {d1:g} m of resolution {self.resolution!r} is larger than half "
                                  f"the ligament (W0 - D0)/2 = {0.5 * (W - D):g} m; use a finer resolution")
+        size, _, hmin = self.grading()
         c = (0.5 * W, 0.5 * W)
-        g = o["grading"]
         spec = geometry.plate_with_hole(W, W, D, segment_m=0.5 * hmin)
-        size = lambda x, y: np.minimum(hmin + g * np.maximum(np.hypot(x - c[0], y - c[1]) - a, 0.0), d1)  # noqa
         tess = geometry.tessellate(spec, hmin, self.seed, size_function=size)
-        self._grading = (size, d1)
         return spec, tess, d2, hmin, np.array(c), a
 
     def assemble(self, rock, spec, tess, d2):
@@ -208,7 +216,8 @@ class Tunnel(Scenario):
         stiffnesses scaled by d1 / h (``geometry.graded_stiffness_scale``)."""
         asm = geometry.assemble(spec, rock, tess, self.seed, d2)
         if self.opts["graded_stiffness"]:
-            asm.sc_stiffness_scale = geometry.graded_stiffness_scale(asm, *self._grading)
+            size, d1, _ = self.grading()
+            asm.sc_stiffness_scale = geometry.graded_stiffness_scale(asm, size, d1)
         return asm
 
     def set_boundary_stress(self, model, s0):

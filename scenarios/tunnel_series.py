@@ -299,8 +299,8 @@ def stiffness_note(run) -> str:
     """How the run's contact stiffness was set in the graded ring round the opening."""
     if run.get("options", {}).get("graded_stiffness", False):
         return "contact stiffnesses x d1 / h in the graded ring (`graded_stiffness`, the default since session 27)"
-    return ("one contact stiffness throughout (made before session 27's `graded_stiffness`; the fine wall ring "
-            "is softer than the rock: `--set graded_stiffness=false` reproduces it)")
+    return ("one contact stiffness throughout (`graded_stiffness` off, or a run made before session 27; the fine "
+            "wall ring is softer than the rock: `--set graded_stiffness=false` reproduces it)")
 
 
 def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
