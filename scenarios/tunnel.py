@@ -353,7 +353,9 @@ class Tunnel(Scenario):
             return wall_rms(u), float(u[ix[0], 0] - u[ix[1], 0]), float(u[iy[0], 1] - u[iy[1], 1])
 
         if o["resume"]:
-            st = checkpoint.load(ckpt, objects)
+            st = checkpoint.load(ckpt, objects, hint=(
+                "a tunnel run made before session 27 had one contact stiffness throughout: resume it with "
+                "--set graded_stiffness=false" if o["graded_stiffness"] else "is graded_stiffness set as in the run?"))
             rows, loop, creep.time, uw0 = st["rows"], st["loop"], st["time"], st["uw0"]
             elastic, ramp = st["elastic"], st["ramp"]
             resumed_at = creep.time

@@ -43,12 +43,20 @@ def save(path, objects: dict, state: dict) -> pathlib.Path:
     return path
 
 
-def load(path, objects: dict) -> dict:
-    """Restore the fields of ``objects`` from ``path``; returns the saved loop state."""
+# fields a model fixes when it is built and never changes: a checkpoint whose values differ was
+# written by a model built otherwise (other options or code), and must not be resumed as this one
+BUILD_CONSTANTS = ("model.kn", "model.ks", "model.clen", "model.mass_real")
+
+
+def load(path, objects: dict, hint: str = "") -> dict:
+    """Restore the fields of ``objects`` from ``path``; returns the saved loop state. Refuses
+    (ParameterError, nothing restored) a checkpoint whose ``BUILD_CONSTANTS`` differ from the
+    rebuilt objects'; ``hint`` is added to that message (which option may explain it)."""
     path = pathlib.Path(path)
     if not path.exists():
         raise ParameterError(f"checkpoint {path} does not exist (nothing to resume)")
     with np.load(path) as z:
+        _check_build_constants(path, z, objects, hint)
         for p, o in objects.items():
             for k, f in fields_of(o).items():
                 key = f"{p}.{k}"
@@ -61,3 +69,16 @@ def load(path, objects: dict) -> dict:
                                          f"{shape}; rock, seed, resolution or options differ from the run")
                 f.from_numpy(a)
         return json.loads(bytes(z["__state__"]).decode())
+
+
+def _check_build_constants(path, z, objects, hint):
+    for key in BUILD_CONSTANTS:
+        p, k = key.split(".")
+        if p not in objects or key not in z.files or not isinstance(getattr(objects[p], k, None), Field):
+            continue
+        now, saved = getattr(objects[p], k).to_numpy(), z[key]
+        if saved.shape == now.shape and not np.array_equal(saved, now):
+            n = int(np.count_nonzero(saved != now))
+            raise ParameterError(f"checkpoint {path}: {key} differs from the rebuilt model's in {n} of {now.size} "
+                                 f"values: the run was built with other options or code than this resume"
+                                 + (f" ({hint})" if hint else ""))

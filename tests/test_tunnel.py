@@ -105,7 +105,7 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     """k0 = 0.25 with a time limit of 1e21 s (coarse, seed 0: 127 creep failures in 73 creep
     steps, then censored; without the limit it collapses at 5.8e21 s): stopping after 2 creep
     steps and resuming gives the same lifetime, failures and final positions as one
-    uninterrupted run."""
+    uninterrupted run; resuming it with another contact stiffness is refused."""
     import numpy as np
 
     from scenarios.creep import RunInterrupted
@@ -117,6 +117,11 @@ def test_stop_and_resume_is_bit_identical(tmp_path):
     with pytest.raises(RunInterrupted):
         get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "stop_after_creep_steps": 2}).run(
             out=tmp_path / "cut", progress=False)
+    with pytest.raises(ParameterError, match="model.kn differs .*graded_stiffness"):  # another stiffness
+        get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "resume": True,
+                                                                     "graded_stiffness": False}).run(
+            out=tmp_path / "cut", progress=False)
+    assert (tmp_path / "cut" / "checkpoint.npz").exists()  # refused, and nothing lost
     again = get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "resume": True})
     s = again.run(out=tmp_path / "cut", progress=False)
     assert s["lifetime_s"] == s_ref["lifetime_s"] and s["failed_contacts"] == s_ref["failed_contacts"]
