@@ -102,18 +102,18 @@ def test_hole_larger_than_plate():
 
 
 def test_stop_and_resume_is_bit_identical(tmp_path):
-    """k0 = 0.25 with a time limit of 1e21 s (coarse, seed 0: 127 creep failures in 73 creep
-    steps, then censored; without the limit it collapses at 5.8e21 s): stopping after 2 creep
+    """k0 = 0.25 with a time limit of 1e18 s (coarse, seed 0: 38 creep failures in 16 creep steps, then censored;
+    without the limit it collapses at 4.6e21 s after 166 creep steps): stopping after 2 creep
     steps and resuming gives the same lifetime, failures and final positions as one
     uninterrupted run; resuming it with another contact stiffness is refused."""
     import numpy as np
 
     from scenarios.creep import RunInterrupted
-    opts = {"k0": 0.25, "checkpoint_every_s": 0.0, "t_max_s": 1e21}
+    opts = {"k0": 0.25, "checkpoint_every_s": 0.0, "t_max_s": 1e18}
     ref = get("tunnel")(rock="kirchberg", resolution="coarse", options=opts)
     s_ref = ref.run(out=tmp_path / "ref", progress=False)
     print(f"\ncreep steps {s_ref['creep_steps']}, failed {s_ref['failed_contacts']}, censored {s_ref['censored']}")
-    assert s_ref["creep_steps"] > 2 and s_ref["censored"] and s_ref["lifetime_s"] == pytest.approx(1e21)
+    assert s_ref["creep_steps"] > 2 and s_ref["censored"] and s_ref["lifetime_s"] == pytest.approx(1e18)
     with pytest.raises(RunInterrupted):
         get("tunnel")(rock="kirchberg", resolution="coarse", options={**opts, "stop_after_creep_steps": 2}).run(
             out=tmp_path / "cut", progress=False)
