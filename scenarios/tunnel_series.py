@@ -405,13 +405,23 @@ NOTES = """## What the lifetimes mean
   1.4e23 -> 6.4e22 and 2.3e22 -> 2.0e22 s from k0 = 0.75 to 1 (2 falls; one kn, seeds 0-3: 2
   rises and 2 falls), 886-1302 creep steps, 30-60 min a run with four runs on two cores. The
   Kirsch ratios of these runs: sidewall 1.105 / 1.058 and crown 1.037 / 1.116 at k0 = 0.75 / 1.
+- **Strength reduction gives the same order without any creep law (session 28, graded, 12
+  seeds; tables above).** Factors of safety at the held s0: means 1.24, 3.10, 5.50, 5.22 for k0 =
+  0, 0.25, 0.75, 1 (one kn, session 15: 1.27, 3.30, 5.73, 5.33), rising in 12 of 12 seeds from 0 to
+  0.25 and from 0.25 to 0.75, falling from 0.75 to 1 in 8 of 12 (p = 0.19; one kn 9 of 12). Seed by
+  seed the factor ranks the creep lifetimes: Spearman +0.62, +0.82, +0.80 at k0 = 0.25, 0.75, 1
+  (+0.41 at k0 = 0, where the crown cracks open on loading), +0.94 over the 48 pairs. So a one-minute
+  strength-reduction run says what the creep run says, and where k0 = 1 lives less long than
+  0.75 it is also less safe with no time passing: the fall is a property of the model's strength
+  round the opening, not of the Hillig-Charles law. The 48 creep runs of this page were run again
+  for it on another VM (2.1 x the speed of session 27's) and gave every lifetime, creep-step count
+  and failure count of session 27 to the printed digits.
 - **Before session 27 (one kn, [tunnel_one_kn.md](tunnel_one_kn.md)).** The same order at the
   thesis resolution (seeds 0-3, strict: 2 rises and 2 falls from 0.75 to 1,
-  [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)), and strength reduction gave it without any
-  creep law: factors of safety 1.27, 3.30, 5.73, 5.33 for k0 = 0, 0.25, 0.75, 1 (12 seeds), seed by
-  seed ranking the creep lifetimes (Spearman 0.61-0.85 at k0 >= 0.25). The interpretation kept
-  there: at k0 = 1 the damaged zone is a whole ring with no less-loaded part to carry the load
-  round it, while at k0 = 0.75 crown and invert carry 1.25 s0; not isolated by a run.
+  [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)) and in strength reduction (above). The
+  interpretation kept there: at k0 = 1 the damaged zone is a whole ring with no less-loaded part to
+  carry the load round it, while at k0 = 0.75 crown and invert carry 1.25 s0; not isolated by a
+  run.
 - **What such lifetimes are.** Hillig-Charles is exponential in the contact stress and HC-1 was
   calibrated against lab creep tests that lasted minutes to two months at 0.73-0.89 of the UCS
   (Table 4.5, [creep.md](creep.md)).
