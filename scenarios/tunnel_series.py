@@ -416,6 +416,20 @@ NOTES = """## What the lifetimes mean
   round the opening, not of the Hillig-Charles law. The 48 creep runs of this page were run again
   for it on another VM (2.1 x the speed of session 27's) and gave every lifetime, creep-step count
   and failure count of session 27 to the printed digits.
+- **The factors of safety depend on the plate's size (session 28).** In a 150 mm plate (`--set
+  width_m=0.15`, W0 / D0 = 12 instead of 4; 731-799 grains; seeds 0-3, `taichi-rock run tunnel
+  --srm --rock kirchberg --resolution coarse --set k0=K --set width_m=0.15 --seed S`, 89-233 s
+  each, two at a time) strength reduction collapses the opening at F = 13.7 (k0 = 0.75, seed 2),
+  14.95 and 8.48 (k0 = 1, seeds 0 and 2), and the five other runs stand up to the largest trial
+  factor, 64 (censored); in the 50 mm plate the same seeds fail at 3.98-8.27. At F = 64 (k0 =
+  0.75, seed 0) 4,346 of 4,408 sub-contacts have failed in shear and the plate still settles, the
+  wall 0.28 mm in: under all-round compression a tiling of unbreakable convex grains is held by its
+  geometry more than by its contact strengths (the confinement excess below), and in the 50 mm
+  plate the damaged ring round the opening is close enough to the loaded edges to move out (an
+  interpretation, not isolated by a run). Where
+  the wide plate resolves the pair, 0.75 -> 1 falls too (seeds 0 and 2; seeds 1 and 3 are > 64 at
+  both; the runs and their trials: [tunnel_srm_wide_plate.json](tunnel_srm_wide_plate.json)). Creep runs in the wide plate were not made: by the ranking above they would live much
+  longer, but that is an inference. The thesis's plate is the 50 mm one, so the page keeps it.
 - **Before session 27 (one kn, [tunnel_one_kn.md](tunnel_one_kn.md)).** The same order at the
   thesis resolution (seeds 0-3, strict: 2 rises and 2 falls from 0.75 to 1,
   [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)) and in strength reduction (above). The
