@@ -416,7 +416,7 @@ NOTES = """## What the lifetimes mean
   round the opening, not of the Hillig-Charles law. The 48 creep runs of this page were run again
   for it on another VM (2.1 x the speed of session 27's) and gave every lifetime, creep-step count
   and failure count of session 27 to the printed digits.
-- **The factors of safety depend on the plate's size (session 28).** In a 150 mm plate (`--set
+- **The factors of safety and the lifetimes at k0 >= 0.75 are the 50 mm plate's (session 28).** In a 150 mm plate (`--set
   width_m=0.15`, W0 / D0 = 12 instead of 4; 731-799 grains; seeds 0-3, `taichi-rock run tunnel
   --srm --rock kirchberg --resolution coarse --set k0=K --set width_m=0.15 --seed S`, 89-233 s
   each, two at a time) strength reduction collapses the opening at F = 13.7 (k0 = 0.75, seed 2),
@@ -428,8 +428,13 @@ NOTES = """## What the lifetimes mean
   plate the damaged ring round the opening is close enough to the loaded edges to move out (an
   interpretation, not isolated by a run). Where
   the wide plate resolves the pair, 0.75 -> 1 falls too (seeds 0 and 2; seeds 1 and 3 are > 64 at
-  both; the runs and their trials: [tunnel_srm_wide_plate.json](tunnel_srm_wide_plate.json)). Creep runs in the wide plate were not made: by the ranking above they would live much
-  longer, but that is an inference. The thesis's plate is the 50 mm one, so the page keeps it.
+  both; the runs and their trials: [tunnel_wide_plate.json](tunnel_wide_plate.json)). Creep in the same wide plates (`taichi-rock run tunnel --rock kirchberg --resolution coarse
+  --set k0=K --set width_m=0.15 --seed S`, 79-112 s each): seven of the eight runs still stand at
+  the time limit, 1e60 s, after 124-279 creep steps with 1,483-2,754 contacts failed, and k0 = 1,
+  seed 0 collapses at 3.1e29 s (50 mm plate: 2.7e24 s; its k0 = 0.75 twin stands): the one
+  resolved pair falls again. So at k0 >= 0.75 this model's opening owes its collapse, by creep or
+  by strength reduction, mostly to the plate's small size (the run-away of the damaged ring in a
+  wide plate was not traced); a rock mass round a real opening would stand longer still. The thesis's plate is the 50 mm one, so the page keeps it.
 - **Before session 27 (one kn, [tunnel_one_kn.md](tunnel_one_kn.md)).** The same order at the
   thesis resolution (seeds 0-3, strict: 2 rises and 2 falls from 0.75 to 1,
   [tunnel_thesis_075_1.md](tunnel_thesis_075_1.md)) and in strength reduction (above). The
