@@ -353,9 +353,8 @@ class Tunnel(Scenario):
             return wall_rms(u), float(u[ix[0], 0] - u[ix[1], 0]), float(u[iy[0], 1] - u[iy[1], 1])
 
         if o["resume"]:
-            st = checkpoint.load(ckpt, objects, hint=(
-                "a tunnel run made before session 27 had one contact stiffness throughout: resume it with "
-                "--set graded_stiffness=false" if o["graded_stiffness"] else "is graded_stiffness set as in the run?"))
+            st = checkpoint.load(ckpt, objects, hint="graded_stiffness must be set as in the run; a tunnel run "
+                                 "made before session 27 had one contact stiffness: --set graded_stiffness=false")
             rows, loop, creep.time, uw0 = st["rows"], st["loop"], st["time"], st["uw0"]
             elastic, ramp = st["elastic"], st["ramp"]
             resumed_at = creep.time

@@ -102,10 +102,10 @@ def test_hole_larger_than_plate():
 
 
 def test_stop_and_resume_is_bit_identical(tmp_path):
-    """k0 = 0.25 with a time limit of 1e18 s (coarse, seed 0: 38 creep failures in 16 creep steps, then censored;
-    without the limit it collapses at 4.6e21 s after 166 creep steps): stopping after 2 creep
-    steps and resuming gives the same lifetime, failures and final positions as one
-    uninterrupted run; resuming it with another contact stiffness is refused."""
+    """k0 = 0.25 with a time limit of 1e18 s (coarse, seed 0: 38 creep failures in 16 creep
+    steps, then censored; without the limit it collapses at 4.6e21 s after 166 creep steps):
+    stopping after 2 creep steps and resuming gives the same lifetime, failures and final
+    positions as one uninterrupted run; resuming it with another contact stiffness is refused."""
     import numpy as np
 
     from scenarios.creep import RunInterrupted
