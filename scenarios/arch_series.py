@@ -222,7 +222,7 @@ NOTES = """## What does not agree, and why
   cap (its stable trials near the factor settle within ~27,000 steps at `coarse`).
 - **Resolution.** The ribbon is 6 m thick at the crown: two grains at `coarse` (3 m), four at
   1.5 m, as the thesis has. On the 17 m ribbon, over seeds 0, 1, 2, `coarse` gives factors of
-  16.47, 16.84, 15.84 (mean 16.4; 16.6, 15.8, 16.0 mm dead weight; 41-64 s each) and 1.5 m 9.66,
+  16.47 (16.03 in session 29's strict rerun, table above), 16.84, 15.84 (mean 16.4; 16.6, 15.8, 16.0 mm dead weight; 41-64 s each) and 1.5 m 9.66,
   8.84, 9.22 (mean 9.24; 18.4-19.0 mm); on the 16 m ribbon `coarse` gave 16.84, 14.53, 18.53 and
   1.5 m 8.59, 13.72, 12.72. The factor drops by 44 % (16 m: 30 %) from the quick resolution to the
   thesis's block size, and `coarse` hardly tells the springings apart, so the 1.5 m figure is the
@@ -247,9 +247,11 @@ NOTES = """## What does not agree, and why
 - **Lifetimes follow the stress level (n_I = 16).** On the near-funicular arch (factor 41.6) every
   lifetime was 4e10-3e12 times the thesis's (6.68e14 to 9.23e24 s at `coarse`), as
   (41.6 / 7.0)^16 = 2.4e12 predicts. On the 17 m ribbon at `coarse` (table above) the lifetimes
-  span 12 decades, monotone in a0, and each of the four lies within a factor of 0.004-21 of the
-  thesis's: 72 s, 1.72e5 s, 1.69e11 s and 6.69e13 s against 1.62e4, 6.55e5, 3.07e10 and
-  3.15e12 s; the curve is steeper than the thesis's (the long cracks live shorter, the short ones
+  span 12 decades, monotone in a0, and each of the four lies within a factor of 0.008-20 of the
+  thesis's: 128 s, 1.79e5 s, 1.72e11 s and 6.31e13 s against 1.62e4, 6.55e5, 3.07e10 and
+  3.15e12 s (session 29, strict floating point; the fast-math build of sessions 18-24 gave 72 s,
+  1.72e5, 1.69e11 and 6.69e13 s from the same seed, and the comparisons below with the `coarse`
+  default quote those); the curve is steeper than the thesis's (the long cracks live shorter, the short ones
   longer). On the 16 m ribbon at `coarse` (session 18) sixteen contacts were critical (K >= K_c)
   with a0 = 45.6 mm when creep started and the arch collapsed without waiting (0 s); 22.8, 4.56
   and 2.28 mm gave 185 s, 1.23e10 s and 1.06e13 s. **At 1.5 m grains, the thesis's block size,
