@@ -389,6 +389,53 @@ def test_with_the_emulator_variance_the_known_answer_scores_the_noise_floor():
     assert np.mean(np.square(z_include)) == pytest.approx(1.0, abs=0.08)
 
 
+def test_per_effect_realisation_sd_is_the_spread_of_the_effects_own_runs():
+    """``regress(group_sd=True)``: per group, sum of its residuals^2 / (n - 1) per row, pooled
+    over the rows of an observable; ``Emulator.sd_at`` interpolates the variance in s from the
+    common sd at s = 0. The variance is sum(r^2) / (nu - 2), nu the dof of the pool. Exact on a
+    design whose group runs in two rows are 0 +- 1 and 1 +- 3, 4 runs each (per row sum of
+    residuals^2 4 and 36 on 3 dof): pooled (4 + 36) / (6 - 2) = 10, apart 4 / 1 and 36 / 1."""
+    groups = [-1] * 4 + [0] * 4
+    Y = np.array([[0.1, 0.0], [-0.1, 0.0], [0.1, 0.0], [-0.1, 0.0],
+                  [1.0, 4.0], [-1.0, -2.0], [1.0, 4.0], [-1.0, -2.0]])
+    *_, gsd = diagnose.regress(Y, np.zeros((8, 0)), groups, [("fx", 1.0)], ["p", "p"], group_sd=True)
+    assert gsd[("fx", 1.0)] == pytest.approx([10 ** 0.5] * 2)
+    a, J, d, sd, dof, cov, gsd = diagnose.regress(Y, np.zeros((8, 0)), groups, [("fx", 1.0)], ["p", "q"], cov=True,
+                                                  group_sd=True)
+    assert gsd[("fx", 1.0)] == pytest.approx([2.0, 6.0])
+    em = diagnose.Emulator(["p", "q"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,), cov=cov, group_sd=gsd)
+    assert em.sd_at("fx", 1.0) == pytest.approx(gsd[("fx", 1.0)])
+    assert em.sd_at("fx", 0.25) == pytest.approx(np.sqrt(0.75 * sd ** 2 + 0.25 * gsd[("fx", 1.0)] ** 2))
+    assert em.sd_at(None, 0.0) is sd and em.sd_at("fx", 0.0) is sd
+    assert em.var([], "fx", 1.0) == pytest.approx(gsd[("fx", 1.0)] ** 2 / 4, rel=1e-9)
+    # two runs in one row: 1 dof, too few for a spread of its own: the common sd
+    *_, gsd = diagnose.regress(Y[:6], np.zeros((6, 0)), groups[:6], [("fx", 1.0)], ["p", "q"], group_sd=True)
+    assert gsd[("fx", 1.0)] == pytest.approx(diagnose.regress(Y[:6], np.zeros((6, 0)), groups[:6], [("fx", 1.0)],
+                                                              ["p", "q"])[3])
+
+
+def test_against_its_own_spread_a_scattered_effect_scores_the_noise_floor():
+    """The known answer when the effect triples the realisation sd (0.6 against 0.2): judged
+    against the pooled sd its E[z^2] is far above 1, against the effect's own spread
+    (``sim_sd="per-effect"``: z's denominator from ``Emulator.sd_at``) it is 1 (Monte Carlo over
+    3000 designs of 27 baseline and 5 effect runs, the lab the mean of 5 specimens)."""
+    rng = np.random.default_rng(3)
+    groups = [-1] * 27 + [0] * 5
+    g = np.array(groups) == 0
+    z_pooled, z_own = [], []
+    for _ in range(3000):
+        Y = (np.where(g, 0.6, 0.2) * rng.normal(size=32) + 0.3 * g)[:, None]
+        a, J, d, sd, _, cov, gsd = diagnose.regress(Y, np.zeros((32, 0)), groups, [("fx", 1.0)], ["p"], cov=True,
+                                                    group_sd=True)
+        lab = 0.3 + 0.6 * rng.normal(size=5).mean()
+        for group_sd, out in ((None, z_pooled), (gsd, z_own)):
+            em = diagnose.Emulator(["p"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,), cov=cov, group_sd=group_sd)
+            s_data = float(em.sd_at("fx", 1.0)[0]) / np.sqrt(5)
+            out.append(float(em.ln([], "fx", 1.0)[0] - lab) / np.sqrt(s_data ** 2 + float(em.var([], "fx", 1.0)[0])))
+    assert np.mean(np.square(z_pooled)) > 4.0
+    assert np.mean(np.square(z_own)) == pytest.approx(1.0, abs=0.25)
+
+
 def test_twin_summary_scores_the_known_answer_over_effect_trials_and_controls():
     from taichi_rock.gap import twins
     rows = [{"kind": "effect", "ranked_first": True, "right_effect_shrinkage": 0.8, "right_effect_withheld_gap": 1.0,

@@ -83,6 +83,9 @@ def _design_args(p):
     p.add_argument("--noise-pool", choices=("observable", "test"), default="observable",
                    help="pool the simulated realisation sd over the rows of one observable (default) or of one "
                         "observable within one test (UCS and triaxial apart)")
+    p.add_argument("--sim-sd", choices=("pooled", "per-effect"), default="pooled",
+                   help="one realisation sd for every model (pooled, default) or, for a model with an effect, "
+                        "the spread of that effect's own design runs (per-effect)")
 
 
 def _positive_int(flag):
@@ -251,6 +254,7 @@ def cmd_diagnose(args):
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                        iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
                        knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
+                       sim_sd=args.sim_sd,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
         if close:
@@ -274,6 +278,7 @@ def cmd_twins(args):
         twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                   lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
+                       sim_sd=args.sim_sd,
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

@@ -176,14 +176,19 @@ class Plan:
                 "fits_budget": self.fits}
 
 
-def regress(Y, theta, groups, group_names, observables, centre=None, cov=False):
+def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False):
     """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
 
     ``Y`` (runs x rows) ln values, ``theta`` (runs x knobs), ``groups`` the group index of
     each run (-1: baseline). Returns a, J (rows x knobs), {name: d (rows)} and the residual sd
     of ln y per row, pooled over the rows of one observable (``SD_FLOOR`` at least), and the
     residual dof; with ``cov`` also (X^T X)^-1 per row (rows x p x p, p = 1 + knobs + groups),
-    which times sd^2 is the covariance of that row's coefficients."""
+    which times sd^2 is the covariance of that row's coefficients; with ``group_sd`` also
+    {name: sd} the residual sd of each group's own runs (its indicator takes its mean, so n - 1
+    dof per row), pooled like the common one over the rows of one observable: the realisation
+    spread of the model with that effect at that strength. With nu dof in all it is sum(r^2) /
+    (nu - 2), the variance of a t with nu dof, so that a residual standardised by it has unit
+    variance (5 runs of one row: nu = 4, twice the plain estimate); nu <= 2: the common sd."""
     Y, theta = np.asarray(Y, float), np.asarray(theta, float)
     n, k = theta.shape
     c = np.zeros(k) if centre is None else np.asarray(centre, float)
@@ -212,7 +217,23 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False):
         sd[sel] = math.sqrt(float(np.mean(var[sel])))
     d = {name: coef[1 + k + j] for j, name in enumerate(group_names)}
     out = coef[0], coef[1:1 + k].T, d, np.maximum(sd, SD_FLOOR), dof
-    return (*out, M) if cov else out
+    out = (*out, M) if cov else out
+    if not group_sd:
+        return out
+    R = np.where(ok, Y - X @ coef, 0.0)
+    gsd = {}
+    for j, name in enumerate(group_names):
+        mine = G[:, j] > 0
+        ss = np.sum(np.square(R[mine]), axis=0)
+        dof_g = np.maximum(np.sum(ok[mine], axis=0) - 1, 0)
+        s = np.full(len(obs), np.nan)
+        for o in set(observables):
+            sel = obs == o
+            nu = float(np.sum(dof_g[sel]))
+            if nu > 2:  # nu / (nu - 2): the variance of a t with nu dof, so that z has unit variance
+                s[sel] = math.sqrt(float(np.sum(ss[sel])) / (nu - 2))
+        gsd[name] = np.where(np.isfinite(s), np.maximum(s, SD_FLOOR), sd)
+    return (*out, gsd)
 
 
 class Emulator:
@@ -227,8 +248,9 @@ class Emulator:
     fits may take far outside the design) add no slope uncertainty: their extrapolation is
     trusted, as the fits' bounds already trust it."""
 
-    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None):
+    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None, group_sd=None):
         self.ids, self.ybar, self.sd_sim, self.J = list(ids), ybar, sd_sim, J
+        self.group_sd = group_sd  # {(effect, strength): sd per row} or None: one sd for every model
         self.deltas, self.strengths = deltas, (0.0, *strengths)
         self.centre = np.zeros(J.shape[1])  # log knob factors where J was taken (moved by recentre)
         self.cov = None if cov is None else np.array(cov, float)
@@ -259,13 +281,26 @@ class Emulator:
             w[self.groups.index((effect, st))] = float(np.interp(s, self.strengths, unit))
         return w
 
+    def sd_at(self, effect=None, s=0.0):
+        """One realisation's sd of ln y per row for the model with ``effect`` at ``s``: the common
+        ``sd_sim`` or, with ``group_sd``, the variance interpolated in s between the common one
+        (s = 0) and that of the effect's runs at each design strength."""
+        if self.group_sd is None or effect is None or s <= 0 or effect not in self.deltas:
+            return self.sd_sim
+        w = self.weights(effect, s)
+        var = (1.0 - float(np.sum(w))) * np.square(self.sd_sim)
+        for wj, g in zip(w, self.groups):
+            if wj:
+                var = var + wj * np.square(self.group_sd[g])
+        return np.sqrt(var)
+
     def var(self, theta, effect=None, s=0.0):
         """Variance of the emulated ln y per row (zeros without ``cov``)."""
         if self.cov is None:
             return np.zeros(len(self.ids))
         dt = np.where(self.exact, 0.0, np.asarray(theta, float) - self.centre)
         x = np.concatenate([[1.0], dt, self.weights(effect, s)])
-        return np.square(self.sd_sim) * np.einsum("i,rij,j->r", x, self.cov, x)
+        return np.square(self.sd_at(effect, s)) * np.einsum("i,rij,j->r", x, self.cov, x)
 
     def delta(self, effect, s):
         if effect is None or s <= 0:
@@ -326,26 +361,37 @@ class Fitter:
         self.sel = np.array([idx[r["id"]] for r in rows], int)
         self.lab = np.log([r["value"] for r in rows])
         self.cens = np.array([bool(r["censored"]) for r in rows])
+        self.rows, self.sd_lab = rows, sd_lab
         self.sd, self.sd_run = combined_sd(rows, sd_lab, em.sd_sim[self.sel])
+
+    def sd_data(self, effect=None, s=0.0):
+        """The data's sd per row against the model (effect, s): ``self.sd`` unless the emulator
+        has a realisation sd per effect (``Emulator.group_sd``)."""
+        if self.em.group_sd is None or effect is None or s <= 0:
+            return self.sd
+        return combined_sd(self.rows, self.sd_lab, self.em.sd_at(effect, s)[self.sel])[0]
 
     def sd_total(self, theta, effect=None, s=0.0):
         """z's denominator: the data's sd and, with ``emulator_sd``, the emulator's own."""
-        return sd_with_emulator(self.sd, self.em, theta, effect, s, self.sel, self.emulator_sd)
+        return sd_with_emulator(self.sd_data(effect, s), self.em, theta, effect, s, self.sel, self.emulator_sd)
 
     def z(self, theta, effect=None, s=0.0, keep=None):
         z = z_scores(self.em.ln(theta, effect, s)[self.sel], self.lab, self.sd_total(theta, effect, s), self.cens)
         return z if keep is None else z[keep]
 
     def _log_var(self, theta, effect, s, keep=None):
-        """ln(sd_total^2 / sd^2) >= 0 per row: the Gaussian likelihood's normalising term
-        relative to the data-only sd (0 without ``emulator_sd``). A fit must not buy smaller
-        z's with a more uncertain emulation."""
+        """ln(sd_total^2 / sd^2) per row: the Gaussian likelihood's normalising term relative to
+        the baseline's data-only sd (0 without ``emulator_sd`` or a realisation sd per effect). A
+        fit must not buy smaller z's with a more uncertain emulation or a more scattered model."""
+        if not self.emulator_sd and self.em.group_sd is None:
+            lv = np.zeros(len(self.sel))
+            return lv if keep is None else lv[keep]
         lv = 2.0 * np.log(self.sd_total(theta, effect, s) / self.sd)
         return lv if keep is None else lv[keep]
 
     def _residuals(self, theta, effect, s, keep=None):
         z = self.z(theta, effect, s, keep)
-        if not self.emulator_sd:
+        if not self.emulator_sd and self.em.group_sd is None:
             return z
         return np.concatenate([z, np.sqrt(np.maximum(self._log_var(theta, effect, s, keep), 0.0))])
 
@@ -405,7 +451,8 @@ LINEAR_KNOBS = {"creep_rate"}
 
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
-             truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", progress=print):
+             truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", sim_sd="pooled",
+             progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
     ``truth`` (twin experiments only: the diagnosis itself never sees it): ``(effect, strength)``
@@ -426,13 +473,21 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     ``noise_pool``: the realisation sd of the regression is pooled over the rows of one
     observable ("observable", default) or of one observable within one test ("test": the UCS
     and the triaxial rows of an observable apart; at coarse resolution the crack initiation
-    stress scatters with a ln sd of 0.36 unconfined and 0.11-0.13 confined)."""
+    stress scatters with a ln sd of 0.36 unconfined and 0.11-0.13 confined).
+
+    ``sim_sd``: "pooled" (default) gives every model, with or without an effect, the one
+    realisation sd of the regression; "per-effect" gives the model with effect e at s the
+    spread of e's own design runs (``regress(group_sd=True)``, interpolated in s from the
+    common sd at s = 0), in z's denominator and in the likelihood's normalising term, so an
+    effect that makes the rock scatter more is judged against that scatter and pays for it."""
     if knob_bound not in ("design", "wide"):
         raise ParameterError(f"--knob-bound {knob_bound!r}: valid: design, wide")
     if emulator_sd not in ("include", "ignore"):
         raise ParameterError(f"--emulator-sd {emulator_sd!r}: valid: include, ignore")
     if noise_pool not in ("observable", "test"):
         raise ParameterError(f"--noise-pool {noise_pool!r}: valid: observable, test")
+    if sim_sd not in ("pooled", "per-effect"):
+        raise ParameterError(f"--sim-sd {sim_sd!r}: valid: pooled, per-effect")
     use_em_sd = emulator_sd == "include"
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
@@ -462,9 +517,10 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     Y = np.array([np.log([v[i] for i in ids]) for v in vals])
     theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
     gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
-    ybar, J, d, sd_sim, reg_dof, cov = regress(Y, theta, gidx, groups, obs_names, cov=True)
+    ybar, J, d, sd_sim, reg_dof, cov, gsd = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
-    em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs])
+    em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs],
+                  group_sd=gsd if sim_sd == "per-effect" else None)
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
     trust = (np.array([np.inf if k in LINEAR_KNOBS else TRUST_SCALE * half_width * KNOB_SPAN.get(k, 1.0)
                        for k in knobs]) if knob_bound == "design" else None)
@@ -544,10 +600,12 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     def scorer(wrows):
         lab = np.log([r["value"] for r in wrows])
         cens = np.array([bool(r["censored"]) for r in wrows])
-        sd, sd_run = combined_sd(wrows, [sigma_ln(r) for r in wrows], sd_sim[widx])
+        sd_lab_w = [sigma_ln(r) for r in wrows]
+        sd, sd_run = combined_sd(wrows, sd_lab_w, sd_sim[widx])
 
         def z_at(theta_, effect=None, s=0.0):
-            sd_t = sd_with_emulator(sd, em, theta_, effect, s, widx, use_em_sd)
+            sd_d = sd if em.group_sd is None else combined_sd(wrows, sd_lab_w, em.sd_at(effect, s)[widx])[0]
+            sd_t = sd_with_emulator(sd_d, em, theta_, effect, s, widx, use_em_sd)
             return z_scores(em.ln(theta_, effect, s)[widx], lab, sd_t, cens)
 
         out = {"baseline": z_at(th_b)}
@@ -597,10 +655,11 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "baseline": {"aic": base_aic, "chi2": chi2_b, "deviance": dev_b, "dof": dof, "p_value": p_base, "cv_mean_z2": base_cv,
                      "factors": _factors(knobs, th_b), "preset_p_value": preset_p,
                      "knobs_at_bound": [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]},
-        "knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool,
+        "knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd,
         "gap_before": gap_before, "gap_after": gap_after, "withheld_shrinkage": shrink,
         "noise_floor": {"rms_z": 1.0, "relative_rms": rel_noise,
                         "sim_sd_ln": dict(zip(ids, map(float, sd_sim))),
+                        "sim_sd_ln_by_effect": {f"{e}@{s}": dict(zip(ids, map(float, v))) for (e, s), v in gsd.items()},
                         "lab_sd_ln": {r["id"]: float(s) for r, s in zip(cal_rows, sd_lab_cal)} |
                         {i: float(s) for i, s in zip(wid, wsd_lab)}},
         "residuals": {"calibration": {r["id"]: {"preset": float(zp), "baseline": float(zb),

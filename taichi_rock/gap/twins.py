@@ -43,7 +43,7 @@ def _kind(name):
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
-        noise_pool="observable", progress=print) -> list:
+        noise_pool="observable", sim_sd="pooled", progress=print) -> list:
     t0 = time.time()
     trials = [t for t in TRIALS if only is None or t[0] in only]
     cond_rows = synth.parse_tests(tests)
@@ -67,7 +67,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
                        effect_seeds=effect_seeds, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
-                       emulator_sd=emulator_sd, noise_pool=noise_pool, progress=lambda m: None)
+                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
@@ -92,7 +92,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_')}.json",
                           json.dumps(res, indent=1, default=str))
     atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0, strengths,
-                                               plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool))
+                                               plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd))
     atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
     return results
 
@@ -121,7 +121,7 @@ def summary(results) -> dict:
 
 
 def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, specimens=1, emulator_sd=None,
-          rows=None, noise_pool="observable") -> str:
+          rows=None, noise_pool="observable", sim_sd="pooled") -> str:
     s = summary(results)
     rows = synth.parse_tests("standard") if rows is None else rows
     per_test = {}  # test -> its observables, in order (dict keys as an ordered set)
@@ -154,7 +154,9 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"scores 1): {fmt(tc['effects'])} / {fmt(tc['controls'])}"
          + ("" if emulator_sd is None else f" (the emulator's own variance in every z: `--emulator-sd {emulator_sd}`)")
          + ("" if noise_pool == "observable" else "; the realisation sd pooled per observable within each test "
-            "(`--noise-pool test`)"),
+            "(`--noise-pool test`)")
+         + ("" if sim_sd == "pooled" else "; a model with an effect judged against the realisation sd of that "
+            "effect's own design runs (`--sim-sd per-effect`)"),
          "",
          "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
          "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld |",
