@@ -278,7 +278,7 @@ def cmd_twins(args):
         twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                   lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
-                       sim_sd=args.sim_sd,
+                  sim_sd=args.sim_sd,
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

@@ -382,10 +382,8 @@ class Fitter:
     def _log_var(self, theta, effect, s, keep=None):
         """ln(sd_total^2 / sd^2) per row: the Gaussian likelihood's normalising term relative to
         the baseline's data-only sd (0 without ``emulator_sd`` or a realisation sd per effect). A
-        fit must not buy smaller z's with a more uncertain emulation or a more scattered model."""
-        if not self.emulator_sd and self.em.group_sd is None:
-            lv = np.zeros(len(self.sel))
-            return lv if keep is None else lv[keep]
+        fit must not buy smaller z's with a more uncertain emulation or a more scattered model
+        (``_residuals`` leaves it out when neither is on)."""
         lv = 2.0 * np.log(self.sd_total(theta, effect, s) / self.sd)
         return lv if keep is None else lv[keep]
 
