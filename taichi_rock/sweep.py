@@ -4,7 +4,12 @@ A small model cannot use two threads well, so sweeps run independent models side
 by default a local cluster of one single-threaded worker process per core; pass
 ``scheduler="tcp://host:8786"`` to use an existing cluster. Failed tasks are retried
 (``retries``) and, if they still fail, reported in the result table with their error, never
-silently dropped. ``resume_from`` skips runs whose ``summary.json`` already exists.
+silently dropped. ``resume_from`` skips runs whose ``summary.json`` already exists. A run that
+failed by a numerical instability (``solver.NumericalError``) is deterministic (the same seed
+on the same backend gives the same numbers), so with ``out_root`` its failure is kept as
+``failed.json`` in its folder and reported again on resume without rerunning it, unless the
+run went stale as a finished one would (rock, options, results version, floating-point mode);
+delete the file to try again.
 
 Worker recycling: Taichi keeps every kernel it compiled for the rest of the process. Until
 session 22 each model compiled its own (its fields were new), so a worker grew by about 20 MB
@@ -120,6 +125,47 @@ def _stale(spec, summary) -> str | None:
     return None
 
 
+FAILED = "failed.json"  # a run's deterministic failure, kept in its folder
+
+
+def _deterministic(e) -> bool:
+    """A failure the same spec would meet again: the integration's instability, not a lost worker."""
+    from .solver import NumericalError
+    return isinstance(e, NumericalError)
+
+
+def _keep_failure(spec, out_root, error):
+    """Write ``failed.json``: the error and what ``_stale`` needs to tell whether it still holds."""
+    import scenarios
+
+    from . import RESULTS_VERSION, rocks, runtime
+    from .gap import effects as gap_effects
+    rec = {"run": spec.key(), "error": error, "spec": asdict(spec), "results_version": RESULTS_VERSION,
+           "provenance": {"fast_math": runtime.default_fast_math()}}
+    try:
+        rec["options"] = {k: None for k in scenarios.get(spec.scenario).options} | dict(spec.options)
+        rec["rock_digest"] = gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects)).digest()
+    except Exception as e:  # an unloadable rock or scenario: keep what is known (no digest: never stale by rock)
+        rec["record_error"] = f"{type(e).__name__}: {e}"
+    folder = pathlib.Path(out_root) / spec.key()
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(folder / FAILED, json.dumps(rec, indent=1, default=str))
+
+
+def _known_failure(spec, out_root) -> dict | None:
+    """The row of a kept failure that still holds for ``spec`` (None: none, or it went stale)."""
+    path = pathlib.Path(out_root) / spec.key() / FAILED
+    if not path.exists():
+        return None
+    with open(path) as fh:
+        rec = json.load(fh)
+    why = _stale(spec, rec)
+    if why:
+        print(f"note: retrying {spec.key()}, which failed before: {why}", file=sys.stderr)
+        return None
+    return {"status": "failed", "run": spec.key(), "error": rec.get("error", ""), "cached_failure": True}
+
+
 def _options_added(spec, summary) -> list:
     """Options the spec's scenario has now that the finished run's recorded ``options`` lack
     (their defaults may change the numbers: e.g. the tunnel's ``graded_stiffness``, session 27).
@@ -161,7 +207,10 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
     rows, todo = {}, []
     for s in specs:
         done = out_root is not None and resume and (pathlib.Path(out_root) / s.key() / "summary.json").exists()
-        if done:
+        known = _known_failure(s, out_root) if out_root is not None and resume and not done else None
+        if known:
+            rows[s.key()] = known
+        elif done:
             with open(pathlib.Path(out_root) / s.key() / "summary.json") as fh:
                 old = json.load(fh)
             why = _stale(s, old)
@@ -189,6 +238,8 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
             except Exception as e:  # reported, not dropped
                 rows[s.key()] = {"status": "failed", "run": s.key(), "error": f"{type(e).__name__}: {e}",
                                  "traceback": "".join(traceback.format_exception_only(type(e), e))}
+                if out_root is not None and _deterministic(e):
+                    _keep_failure(s, out_root, rows[s.key()]["error"])
             finally:  # a gathered result is kept here only: a worker lost later must not make Dask rerun it
                 fut.release()
     finally:

@@ -3,7 +3,7 @@ import pytest
 
 pytest.importorskip("dask.distributed")
 
-from taichi_rock.sweep import RunSpec, run_sweep  # noqa: E402
+from taichi_rock.sweep import RunSpec, run_sweep
 
 FAST = {"max_axial_strain": 0.0015, "sample_every": 500, "equilibrium_ratio": 0.0}
 
@@ -112,3 +112,43 @@ def test_a_run_made_before_its_scenario_gained_an_option_is_rerun():
     old = {**same, "options": {k: v for k, v in now.items() if k != "graded_stiffness"}}
     assert "graded_stiffness" in _stale(spec, old)
     assert _stale(spec, {k: v for k, v in same.items() if k != "options"}) is None  # nothing recorded
+
+
+def test_a_deterministic_failure_is_kept_and_not_rerun_until_it_goes_stale(tmp_path, monkeypatch):
+    """A numerical instability is kept as failed.json and reported again without a rerun; a lost
+    worker or a bad option is not kept; a kept failure from another results version is retried."""
+    import json
+
+    from dask.distributed import Client
+
+    from taichi_rock import sweep
+    from taichi_rock.solver import NumericalError
+    log = tmp_path / "calls.txt"  # (the task may run on a copy of this function: count in a file)
+
+    def calls():
+        return sorted(int(x) for x in log.read_text().split()) if log.exists() else []
+
+    def unstable(spec, out_root=None):
+        with open(log, "a") as fh:
+            fh.write(f"{spec['seed']}\n")
+        if spec["seed"] == 1:
+            raise RuntimeError("worker lost (not deterministic)")
+        raise NumericalError(f"after step 137850: node 12 moves too far (seed {spec['seed']})")
+
+    monkeypatch.setattr(sweep, "run_one", unstable)
+    specs = [RunSpec("ucs", seed=s, options=FAST) for s in (0, 1)]
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+        first = run_sweep(specs, client=client, retries=0, out_root=tmp_path)
+        assert [r["status"] for r in first] == ["failed", "failed"] and calls() == [0, 1]
+        kept = tmp_path / specs[0].key() / "failed.json"
+        assert kept.exists() and not (tmp_path / specs[1].key() / "failed.json").exists()
+        rec = json.loads(kept.read_text())
+        assert "137850" in rec["error"] and rec["rock_digest"] and "max_axial_strain" in rec["options"]
+        log.unlink()
+        again = run_sweep(specs, client=client, retries=0, out_root=tmp_path)
+        assert calls() == [1]  # the instability is not run again; the lost worker is
+        assert again[0]["status"] == "failed" and again[0]["cached_failure"] and "137850" in again[0]["error"]
+        kept.write_text(json.dumps({**rec, "results_version": 0}))
+        log.unlink()
+        run_sweep(specs[:1], client=client, retries=0, out_root=tmp_path)
+        assert calls() == [0]  # stale: tried again

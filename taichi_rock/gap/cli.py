@@ -86,16 +86,22 @@ def _design_args(p):
     p.add_argument("--sim-sd", choices=("pooled", "per-effect"), default="pooled",
                    help="one realisation sd for every model (pooled, default) or, for a model with an effect, "
                         "the spread of that effect's own design runs (per-effect)")
+    p.add_argument("--no-identify", dest="identify", action="store_false",
+                   help="leave out the table of what the calibration rows can tell apart (taichi_rock.gap.identify; "
+                        "about ten fits per candidate and strength)")
+    p.add_argument("--identify-draws", type=_positive_int("--identify-draws", 0), default=0,
+                   help="Monte Carlo of the ranking: noisy copies of the truth (twins) or of the chosen effect, "
+                        "refitted; the share ranked first if the emulator were the world (default 0: off)")
 
 
-def _positive_int(flag):
+def _positive_int(flag, least=1):
     def conv(text):
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{flag} {text!r}: expected a whole number >= 1") from None
-        if v < 1:
-            raise argparse.ArgumentTypeError(f"{flag} {v}: must be >= 1")
+            raise argparse.ArgumentTypeError(f"{flag} {text!r}: expected a whole number >= {least}") from None
+        if v < least:
+            raise argparse.ArgumentTypeError(f"{flag} {v}: must be >= {least}")
         return v
     return conv
 
@@ -254,7 +260,7 @@ def cmd_diagnose(args):
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                        iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
                        knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
-                       sim_sd=args.sim_sd,
+                       sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
         if close:
@@ -278,7 +284,7 @@ def cmd_twins(args):
         twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                   lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
-                  sim_sd=args.sim_sd,
+                  sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

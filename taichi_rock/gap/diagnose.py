@@ -55,6 +55,7 @@ from scipy import optimize, stats
 
 from ..params import ParameterError
 from . import effects as fx
+from .identify import rank_first_probability, table as separability_table
 from .data import sigma_ln, specimens
 from .simulators import point
 
@@ -450,7 +451,7 @@ LINEAR_KNOBS = {"creep_rate"}
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
              truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", sim_sd="pooled",
-             progress=print):
+             identify=False, identify_draws=0, progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
     ``truth`` (twin experiments only: the diagnosis itself never sees it): ``(effect, strength)``
@@ -477,7 +478,16 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     realisation sd of the regression; "per-effect" gives the model with effect e at s the
     spread of e's own design runs (``regress(group_sd=True)``, interpolated in s from the
     common sd at s = 0), in z's denominator and in the likelihood's normalising term, so an
-    effect that makes the rock scatter more is judged against that scatter and pays for it."""
+    effect that makes the rock scatter more is judged against that scatter and pays for it.
+
+    ``identify`` (the CLI's default; off here, it costs ~10 fits per candidate and strength):
+    ``result["identifiability"]``, what the calibration rows can tell apart, from the emulator
+    and the rows' sds alone (``taichi_rock.gap.identify``): for every candidate at every design
+    strength, added at the calibrated baseline's knobs (at the preset in a twin experiment),
+    the deviance by which the recalibrated baseline and each other candidate fail to imitate it. ``identify_draws`` > 0 adds a Monte Carlo of the ranking with that many noisy
+    copies of the truth (``truth`` given and an emulated effect; none for a control) or else of
+    the chosen effect at its fitted strength and knobs: the share in which it would rank first if the
+    emulator were the world."""
     if knob_bound not in ("design", "wide"):
         raise ParameterError(f"--knob-bound {knob_bound!r}: valid: design, wide")
     if emulator_sd not in ("include", "ignore"):
@@ -486,6 +496,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         raise ParameterError(f"--noise-pool {noise_pool!r}: valid: observable, test")
     if sim_sd not in ("pooled", "per-effect"):
         raise ParameterError(f"--sim-sd {sim_sd!r}: valid: pooled, per-effect")
+    if not (isinstance(identify_draws, int) and 0 <= identify_draws <= 10000):
+        raise ParameterError(f"--identify-draws {identify_draws}: valid range 0-10000 (noisy copies in the "
+                             "Monte Carlo of the ranking; each refits every candidate)")
     use_em_sd = emulator_sd == "include"
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
@@ -500,11 +513,15 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations, lhs_points,
                 effect_seeds)
     pts = plan.design_points(half_width)
-    predicted = sim.predict_wall_s([p for _, _, p in pts], all_rows,
-                                   extra_points=2 * plan.verify_seeds + plan.iterations * plan.lhs_points)
+    predicted_runs = sim.predict_wall_s([p for _, _, p in pts], all_rows,
+                                        extra_points=2 * plan.verify_seeds + plan.iterations * plan.lhs_points)
+    predicted_stats = LSQ_CALL_S * fit_calls(len(cal_rows), len(knobs), len(candidates), len(plan.strengths),
+                                             plan.iterations, identify or identify_draws > 0, identify_draws)
+    predicted = predicted_runs + predicted_stats
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
-             f"are reused); predicted wall time {predicted:.0f} s")
+             f"are reused); predicted wall time {predicted:.0f} s (runs {predicted_runs:.0f} s, fits "
+             f"{predicted_stats:.0f} s)")
     if not plan.fits:
         raise ParameterError(f"--budget {budget} runs is too small: the smallest plan needs {plan.runs} "
                          f"({n_cond} runs per parameter set)")
@@ -573,6 +590,22 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     else:
         verdict = "no significant gap"
     chosen = r1
+    if identify or identify_draws:
+        progress(f"  what the calibration rows can tell apart: {len(candidates)} candidates x {len(plan.strengths)} "
+                 "strengths, each fitted by the baseline and every other candidate")
+    # twin experiments: the synthetic lab was made at the preset; real data: near the calibrated baseline
+    th_id = np.zeros(kb) if truth is not None else th_b
+    ident = ({"table": separability_table(fit, candidates, plan.strengths, th_id), "knobs": _factors(knobs, th_id)}
+             if identify or identify_draws else {})
+    if truth is not None:  # a twin experiment: the known answer, if the emulator has it
+        target = (*truth, th_id) if truth[0] in em.deltas else None
+    else:
+        target = ((chosen["effect"], chosen["strength"], chosen["theta"])
+                  if chosen is not None and chosen["strength"] > 0 else None)
+    if identify_draws and target is not None:
+        progress(f"  Monte Carlo of the ranking: {identify_draws} noisy copies of {target[0]} at {target[1]:.2f}")
+        ident["rank_first"] = rank_first_probability(fit, candidates, target[0], target[1], identify_draws,
+                                                     theta=target[2])
     progress(f"  baseline chi2 {chi2_b:.2f} (p {p_base:.3g}, {kind}); best {best['effect']} (dAIC vs baseline "
              f"{best['aic'] - base_aic:+.2f}); verdict {verdict}")
     edge = [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]
@@ -668,11 +701,13 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                       "withheld": {i: {"baseline": float(b), "after": float(a)} for i, b, a in
                                    zip(wid, wz["baseline"], wz[chosen["effect"]] if chosen else wz["baseline"])},
                       "withheld_by_candidate": {e: {i: float(x) for i, x in zip(wid, z)} for e, z in wz.items()}},
+        "identifiability": ident,
         "signatures": {e: {i: float(d) for i, d in zip(ids, em.signature(e))} for e in candidates},
         "knob_jacobian": {k: {i: float(d) for i, d in zip(ids, J[:, j])} for j, k in enumerate(knobs)},
         "regression_dof": reg_dof, "failed_design_runs": list(getattr(sim, "failed_runs", [])),
         "emulator_check": _emulator_check(em, verified, th_b, chosen, ids),
         "plan": plan.as_dict(), "predicted_wall_s": predicted,
+        "predicted_wall_s_parts": {"runs": predicted_runs, "fits": predicted_stats},
         "withheld_selector": withheld.selector, "withheld_log": withheld.log,
         "calibration_rows": [r["id"] for r in cal_rows], "withheld_rows": wid,
         "lab_values": {r["id"]: r["value"] for r in cal_rows} | dict(zip(wid, wvals)),
@@ -681,6 +716,27 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "wall_s": time.time() - t0,
     }
     return result
+
+
+# one scipy least_squares call of a fit (Kirchberg real split, 6 calibration rows, 5 knobs, 8
+# candidates, this 2-core VM: 1,577 calls in 54 s, session 30); the up-front prediction counts them
+LSQ_CALL_S = 0.035
+STARTS = 3  # strengths a candidate's fit starts from (``Fitter.fit``)
+
+
+def fit_calls(n_rows, n_knobs, n_candidates, n_strengths, iterations=0, identify=False, draws=0) -> int:
+    """least_squares calls of one diagnosis: the baseline (again after each iteration), every
+    candidate from ``STARTS`` strengths, the leave-one-out refits (when the rows allow them), the
+    separability table and the Monte Carlo of the ranking."""
+    cand = n_candidates * STARTS
+    calls = 1 + 2 * iterations + cand
+    if n_rows > n_knobs + 2:  # leave-one-out refits of every candidate ...
+        calls += n_rows * cand
+    if n_rows > n_knobs + 1:  # ... and of the baseline
+        calls += n_rows
+    if identify:
+        calls += n_candidates * n_strengths * (1 + (n_candidates - 1) * STARTS)
+    return calls + draws * cand
 
 
 TRUTH = "__truth__"  # the scorer's key for the twin experiments' known answer (not a candidate)

@@ -31,6 +31,40 @@ def write(out, res: dict) -> None:
     atomic_write_text(out / "report.md", markdown(res, [pathlib.Path(f).name for f in figs]))
 
 
+def _knob_text(knobs):
+    if not knobs:
+        return "of the preset"
+    if all(abs(v - 1.0) < 1e-9 for v in knobs.values()):
+        return "of the preset"
+    return "of the calibrated baseline, " + ", ".join(f"{k} x{v:.3g}" for k, v in knobs.items())
+
+
+def _identifiability(ident) -> list:
+    """The section on what the calibration rows can tell apart (``taichi_rock.gap.identify``)."""
+    if not ident or not ident.get("table"):
+        return []
+    L = ["", "## What these calibration rows can tell apart", "",
+         "Computed from the emulator and the rows' sds alone: each candidate at each design strength taken as "
+         f"the truth (noise-free, at the knobs {_knob_text(ident.get('knobs'))}) and fitted by the recalibrated "
+         "baseline and by every other candidate. lambda = the rival's deviance minus the truth's; P = the chance "
+         "that with noise the truth still fits better, Phi(lambda / (2 sqrt(chi2))), chi2 the rival's noise-free "
+         "misfit. P near 0.5: these rows cannot tell the two apart, whatever the lab values; an effect with a "
+         "low P against the baseline would usually not be detected at that strength.", "",
+         "| candidate @ strength | lambda vs baseline | P(beats baseline) | closest rival | lambda | P(beats it) |",
+         "|---|---|---|---|---|---|"]
+    for t in ident["table"]:
+        b, c = t["rivals"]["baseline"], t["rivals"].get(t["closest"], {})
+        L.append(f"| {t['effect']} @ {t['strength']:g} | {b['lambda']:+.2f} | {fmt(b['p_beats'])} | "
+                 f"{t['closest'] or '-'} | {c.get('lambda', float('nan')):+.2f} | {fmt(c.get('p_beats'))} |")
+    mc = ident.get("rank_first")
+    if mc:
+        counts = ", ".join(f"{k} {v}" for k, v in mc["top_counts"].items())
+        L += ["", f"Monte Carlo of the ranking: {mc['draws']} noisy copies of {mc['effect']} at strength "
+              f"{mc['strength']:.2f} (the data's sd and the emulator's variance; seed {mc['seed']}), every "
+              f"candidate refitted: ranked first in **{100 * mc['p_first']:.0f} %** (top of each copy: {counts})."]
+    return L
+
+
 def _jsonable(x):
     if hasattr(x, "tolist"):
         return x.tolist()
@@ -101,6 +135,7 @@ def markdown(r: dict, figs=()) -> str:
     for k, c in enumerate(r["ranking"], 1):
         L.append(f"| {k} | {c['effect']} | {c['delta_aic_vs_baseline']:+.2f} | {fmt(c['chi2'])} | {fmt(c.get('deviance'))} | "
                  f"{fmt(c['cv_mean_z2'])} | {c['strength']:.2f} | {fmt(c['withheld_gap'])} |")
+    L += _identifiability(r.get("identifiability"))
     L += ["", "## Where it lies", "",
           "Standardised residuals z per row (positive: the simulation is above the lab):", "",
           "| row | lab | z at preset | z calibrated baseline | z with the chosen effect |", "|---|---|---|---|---|"]

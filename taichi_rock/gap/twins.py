@@ -43,7 +43,7 @@ def _kind(name):
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
-        noise_pool="observable", sim_sd="pooled", progress=print) -> list:
+        noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, progress=print) -> list:
     t0 = time.time()
     trials = [t for t in TRIALS if only is None or t[0] in only]
     cond_rows = synth.parse_tests(tests)
@@ -67,7 +67,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
                        effect_seeds=effect_seeds, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
-                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, progress=lambda m: None)
+                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify, identify_draws=identify_draws,
+                       progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
@@ -85,6 +86,16 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         # could a perfect diagnosis meet the shrinkage criterion? its withheld gap is the truth's
         row["shrink_attainable"] = (None if row["kind"] != "effect" or tr.get("withheld") is None else
                                     bool(tr["withheld"] <= min(0.3 * g0, 1.5)))
+        # could a perfect diagnosis rank it first? separability on this trial's calibration rows
+        ident = res.get("identifiability") or {}
+        sep = next((t for t in ident.get("table", []) if row["kind"] == "effect" and t["effect"] == hidden
+                    and abs(t["strength"] - row["strength"]) < 1e-9), None)
+        row["separability"] = None if sep is None else {
+            "p_detect": sep["rivals"]["baseline"]["p_beats"], "closest": sep["closest"],
+            "p_beats_closest": sep["rivals"][sep["closest"]]["p_beats"] if sep["closest"] else None}
+        mc = ident.get("rank_first") if row["kind"] == "effect" else None
+        row["p_first_emulated"] = None if mc is None else mc["p_first"]
+        row["identify_draws"] = None if mc is None else mc["draws"]
         results.append(row)
         progress(f"{name}: {res['verdict']}, top {top}, withheld gap {g0:.2f} -> "
                  f"{'-' if g1 is None else f'{g1:.2f}'}")
@@ -95,6 +106,12 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                                                plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd))
     atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
     return results
+
+
+def _sep(sep):
+    if not sep:
+        return "-"
+    return f"{fmt(sep['p_detect'])} / {sep['closest']} ({fmt(sep['p_beats_closest'])})"
 
 
 def _rms_of(rows, key):
@@ -113,6 +130,9 @@ def summary(results) -> dict:
             "shrink_criterion_met": len(ok_shrink),
             "shrink_attainable": sum(bool(r.get("shrink_attainable")) for r in eff),
             "shrink_met_where_attainable": sum(bool(r.get("shrink_attainable")) for r in ok_shrink),
+            "expected_ranked_first": (sum(r["p_first_emulated"] for r in eff)
+                                      if eff and all(r.get("p_first_emulated") is not None for r in eff) else None),
+            "identify_draws": next((r["identify_draws"] for r in eff if r.get("identify_draws")), None),
             "truth_calibration_rms": {"effects": _rms_of(eff, "truth_calibration_gap"),
                                       "controls": _rms_of(ctl, "truth_calibration_gap")},
             "controls": len(ctl), "controls_no_gap": sum(r["verdict"] == "no significant gap" for r in ctl),
@@ -140,7 +160,10 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
             f"{plan['lhs_points']} knob settings and {plan['effect_seeds']} realisations per candidate and strength "
             "(`taichi_rock.gap.diagnose`)" if plan else "") + ".", "",
          f"- hidden effect ranked first: **{s['ranked_first']} of {s['effect_trials']}** effect trials "
-         f"(criterion >= 80 %)",
+         f"(criterion >= 80 %)" + ("" if s["expected_ranked_first"] is None else
+                                   f"; attainable (the same fits on {s['identify_draws']} noisy copies of each truth "
+                                   "drawn from the emulator, `taichi_rock.gap.identify`): "
+                                   f"**{s['expected_ranked_first']:.1f} of {s['effect_trials']}** expected"),
          f"- withheld gap reduced >= 70 % and to <= 1.5 x noise floor by the right effect: "
          f"**{s['shrink_criterion_met']} of {s['effect_trials']}**; attainable at all (the truth itself, emulated "
          f"at the preset knobs with the hidden effect at its strength, has a withheld gap <= 0.3 x before and <= "
@@ -159,8 +182,9 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
             "effect's own design runs (`--sim-sd per-effect`)"),
          "",
          "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
-         "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld | "
+         "separable: P(beats baseline) / closest rival (P(beats it)) | P(first), emulated |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     f = fmt
 
     def pct(x):
@@ -170,5 +194,11 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
                  f"{r['delta_aic_top']:+.1f} | {f(r['gap_before_cal'])} | {f(r['gap_before_withheld'])} | "
                  f"{f(r['gap_after_withheld'])} ({r['chosen']}) | {f(r['right_effect_withheld_gap'])} | "
                  f"{pct(r['right_effect_shrinkage'])} | {f(r.get('truth_calibration_gap'))} / "
-                 f"{f(r.get('truth_withheld_gap'))} |")
+                 f"{f(r.get('truth_withheld_gap'))} | {_sep(r.get('separability'))} | {f(r.get('p_first_emulated'))} |")
+    if any(r.get("separability") for r in results):
+        L += ["", "Separable: for the hidden effect at its strength as the truth, noise-free data fitted by the "
+              "recalibrated baseline and by every other candidate on the trial's calibration rows; P = the chance "
+              "that the truth's deviance is the smaller, Phi(lambda / (2 sqrt(chi2))) (`taichi_rock.gap.identify`). "
+              "P(first), emulated: the share of noisy copies of the truth in which the diagnosis's own fits rank "
+              "the hidden effect first."]
     return "\n".join(L) + "\n"
