@@ -170,7 +170,7 @@ def test_cli_synth_and_diagnose_write_the_documented_files(tmp_path, capsys):
                      "--out", str(lab)]) == 0
     out = tmp_path / "diag"
     assert cli.main(["gap", "diagnose", "--simulator", "analytic", "--lab", str(lab), "--withhold",
-                     "test=triaxial,s3>=20MPa", "--out", str(out)]) == 0
+                     "test=triaxial,s3>=20MPa", "--out", str(out), "--no-identify"]) == 0
     d = json.loads((out / "diagnosis.json").read_text())
     for k in ("ranking", "verdict", "gap_before", "gap_after", "noise_floor"):
         assert k in d
@@ -178,6 +178,8 @@ def test_cli_synth_and_diagnose_write_the_documented_files(tmp_path, capsys):
     assert all({"effect", "score"} <= set(r) for r in d["ranking"])
     text = (out / "report.md").read_text()
     assert "## Where it lies" in text and "## Which effect" in text and "placebo" in text
+    # the table of what the rows can tell apart (on by default, tests/test_gap_identify.py) left out
+    assert "tell apart" not in text and d["identifiability"] == {}
     capsys.readouterr()
     assert cli.main(["gap", "effects", "--json"]) == 0
     eff = json.loads(capsys.readouterr().out)

@@ -137,18 +137,24 @@ def test_a_deterministic_failure_is_kept_and_not_rerun_until_it_goes_stale(tmp_p
 
     monkeypatch.setattr(sweep, "run_one", unstable)
     specs = [RunSpec("ucs", seed=s, options=FAST) for s in (0, 1)]
-    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
-        first = run_sweep(specs, client=client, retries=0, out_root=tmp_path)
-        assert [r["status"] for r in first] == ["failed", "failed"] and calls() == [0, 1]
-        kept = tmp_path / specs[0].key() / "failed.json"
-        assert kept.exists() and not (tmp_path / specs[1].key() / "failed.json").exists()
-        rec = json.loads(kept.read_text())
-        assert "137850" in rec["error"] and rec["rock_digest"] and "max_axial_strain" in rec["options"]
-        log.unlink()
-        again = run_sweep(specs, client=client, retries=0, out_root=tmp_path)
-        assert calls() == [1]  # the instability is not run again; the lost worker is
-        assert again[0]["status"] == "failed" and again[0]["cached_failure"] and "137850" in again[0]["error"]
-        kept.write_text(json.dumps({**rec, "results_version": 0}))
-        log.unlink()
-        run_sweep(specs[:1], client=client, retries=0, out_root=tmp_path)
-        assert calls() == [0]  # stale: tried again
+
+    def run(specs_):
+        """One sweep on a fresh in-process client (a client may answer a key it has just seen
+        fail with that old error instead of running it again)."""
+        with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+            return run_sweep(specs_, client=client, retries=0, out_root=tmp_path)
+
+    first = run(specs)
+    assert [r["status"] for r in first] == ["failed", "failed"] and calls() == [0, 1]
+    kept = tmp_path / specs[0].key() / "failed.json"
+    assert kept.exists() and not (tmp_path / specs[1].key() / "failed.json").exists()
+    rec = json.loads(kept.read_text())
+    assert "137850" in rec["error"] and rec["rock_digest"] and "max_axial_strain" in rec["options"]
+    log.unlink()
+    again = run(specs)
+    assert calls() == [1]  # the instability is not run again; the lost worker is
+    assert again[0]["status"] == "failed" and again[0]["cached_failure"] and "137850" in again[0]["error"]
+    kept.write_text(json.dumps({**rec, "results_version": 0}))
+    log.unlink()
+    run(specs[:1])
+    assert calls() == [0]  # stale: tried again

@@ -2,11 +2,12 @@
 
 From the emulator and the calibration rows' sds (and, for real data, the calibrated
 baseline's knobs; never a withheld value), how far each candidate's signature reaches beyond
-what a recalibration of the knobs (or another candidate) can imitate on the calibration rows. For a model "effect e at strength s at the knobs theta" taken as the truth (the
-preset for a twin experiment, whose synthetic lab is made there; the calibrated baseline's
-knobs for real data, where the model the lab is near is the calibrated one), noise-free
-data y* = ln y(theta, e, s) are fitted by the baseline and by every candidate f
-exactly as ``Fitter.fit`` fits lab data (the same bounds, starts and sds). Then
+what a recalibration of the knobs (or another candidate) can imitate on the calibration rows.
+A model "effect e at strength s at the knobs theta" is taken as the truth (theta: the preset
+for a twin experiment, whose synthetic lab is made there; the calibrated baseline's knobs for
+real data, where the model the lab is near is the calibrated one). Its noise-free data
+y* = ln y(theta, e, s) are fitted by the baseline and by every candidate f exactly as
+``Fitter.fit`` fits lab data (the same bounds, starts and sds). Then
 
     lambda_f = deviance_f(y*) - deviance_e,s(y*)
 
@@ -25,8 +26,8 @@ pays more for the emulator's variance than its fit saves.
 about the truth with the sd of its own z's denominator (data sd and the emulator's variance),
 every candidate refitted, the share of draws in which the truth's effect has the least
 deviance (candidates tied within ``TIE``, e.g. several fitted at strength 0 and so all the
-baseline, share the draw). It is the ranking a diagnosis would achieve if the emulator were the world: the
-attainable rate that the measured one should be compared with. The emulator's error is drawn
+baseline, share the draw). It is the ranking a diagnosis would achieve if the emulator were
+the world: the attainable rate that the measured one should be compared with. The emulator's error is drawn
 independently per row (in the regression it is shared through the coefficients), and the
 other candidates' emulated changes are taken as exact: an estimate, not a bound.
 """
@@ -55,8 +56,9 @@ def _truth_ln(fit, effect, s, theta=None):
 
 def separability(fit, candidates, effect, s, theta=None) -> dict:
     """lambda of the baseline and of every other candidate against the truth (effect, s) at the
-    knobs ``theta`` (log factors; None: the preset), with chi2 (the rival's noise-free sum of z^2, which sets the spread of D_rival - D_truth)
-    and p (the chance that the truth fits better, ``p_beats``)."""
+    knobs ``theta`` (log factors; None: the preset), with chi2 (the rival's noise-free sum of
+    z^2, which sets the spread of D_rival - D_truth) and p (the chance that the truth fits
+    better, ``p_beats``)."""
     th = _knobs(fit, theta)
     f = _with_lab(fit, _truth_ln(fit, effect, s, th))
     d_true = f.deviance(th, effect, s)
