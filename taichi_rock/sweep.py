@@ -138,13 +138,12 @@ def _keep_failure(spec, out_root, error):
     """Write ``failed.json``: the error and what ``_stale`` needs to tell whether it still holds."""
     import scenarios
 
-    from . import RESULTS_VERSION, rocks, runtime
-    from .gap import effects as gap_effects
+    from . import RESULTS_VERSION, runtime
     rec = {"run": spec.key(), "error": error, "spec": asdict(spec), "results_version": RESULTS_VERSION,
            "provenance": {"fast_math": runtime.default_fast_math()}}
     try:
         rec["options"] = {k: None for k in scenarios.get(spec.scenario).options} | dict(spec.options)
-        rec["rock_digest"] = gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects)).digest()
+        rec["rock_digest"] = _rock_digest(spec)
     except Exception as e:  # an unloadable rock or scenario: keep what is known (no digest: never stale by rock)
         rec["record_error"] = f"{type(e).__name__}: {e}"
     folder = pathlib.Path(out_root) / spec.key()
@@ -186,13 +185,17 @@ def _rock_changed(spec, summary) -> bool:
     are taken as they are)."""
     if "rock_digest" not in summary:
         return False
-    from . import rocks
-    from .gap import effects as gap_effects
     try:
-        rock = gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects))
-        return rock.digest() != summary["rock_digest"]
+        return _rock_digest(spec) != summary["rock_digest"]
     except Exception:  # an unloadable rock: let the run itself report it
         return True
+
+
+def _rock_digest(spec) -> str:
+    """Digest of the spec's rock with the spec's effects applied, as the run applies them."""
+    from . import rocks
+    from .gap import effects as gap_effects
+    return gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects)).digest()
 
 
 def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None, retries: int = 2,

@@ -413,7 +413,7 @@ class Fitter:
     def fit(self, effect=None, keep=None):
         nk = self.em.J.shape[1]
         best = None
-        starts = [0.0] if effect is None else [0.15, 0.5, 0.9]
+        starts = [0.0] if effect is None else START_STRENGTHS
         klo, khi = self.knob_bounds()
         for s0 in starts:
             if effect is None:
@@ -484,10 +484,11 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     ``result["identifiability"]``, what the calibration rows can tell apart, from the emulator
     and the rows' sds alone (``taichi_rock.gap.identify``): for every candidate at every design
     strength, added at the calibrated baseline's knobs (at the preset in a twin experiment),
-    the deviance by which the recalibrated baseline and each other candidate fail to imitate it. ``identify_draws`` > 0 adds a Monte Carlo of the ranking with that many noisy
-    copies of the truth (``truth`` given and an emulated effect; none for a control) or else of
-    the chosen effect at its fitted strength and knobs: the share in which it would rank first if the
-    emulator were the world."""
+    the deviance by which the recalibrated baseline and each other candidate fail to imitate
+    it. ``identify_draws`` > 0 adds a Monte Carlo of the ranking with that many noisy copies of
+    the truth (``truth`` given and an emulated effect; none for a control) or else of the
+    chosen effect at its fitted strength and knobs: the share in which it would rank first if
+    the emulator were the world."""
     if knob_bound not in ("design", "wide"):
         raise ParameterError(f"--knob-bound {knob_bound!r}: valid: design, wide")
     if emulator_sd not in ("include", "ignore"):
@@ -500,6 +501,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         raise ParameterError(f"--identify-draws {identify_draws}: valid range 0-10000 (noisy copies in the "
                              "Monte Carlo of the ranking; each refits every candidate)")
     use_em_sd = emulator_sd == "include"
+    identify = bool(identify or identify_draws)  # the Monte Carlo needs the table's fits anyway
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
     knobs = list(knobs or default_knobs(cal_rows))
@@ -516,7 +518,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     predicted_runs = sim.predict_wall_s([p for _, _, p in pts], all_rows,
                                         extra_points=2 * plan.verify_seeds + plan.iterations * plan.lhs_points)
     predicted_stats = LSQ_CALL_S * fit_calls(len(cal_rows), len(knobs), len(candidates), len(plan.strengths),
-                                             plan.iterations, identify or identify_draws > 0, identify_draws)
+                                             plan.iterations, identify, identify_draws)
     predicted = predicted_runs + predicted_stats
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
@@ -590,13 +592,19 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     else:
         verdict = "no significant gap"
     chosen = r1
-    if identify or identify_draws:
+    progress(f"  baseline chi2 {chi2_b:.2f} (p {p_base:.3g}, {kind}); best {best['effect']} (dAIC vs baseline "
+             f"{best['aic'] - base_aic:+.2f}); verdict {verdict}")
+    edge = [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]
+    if edge and knob_bound == "design":
+        progress(f"  note: the baseline's {', '.join(edge)} stop at the edge of the emulator's design; more "
+                 "--iterations move the design there")
+    if identify:
         progress(f"  what the calibration rows can tell apart: {len(candidates)} candidates x {len(plan.strengths)} "
                  "strengths, each fitted by the baseline and every other candidate")
     # twin experiments: the synthetic lab was made at the preset; real data: near the calibrated baseline
     th_id = np.zeros(kb) if truth is not None else th_b
     ident = ({"table": separability_table(fit, candidates, plan.strengths, th_id), "knobs": _factors(knobs, th_id)}
-             if identify or identify_draws else {})
+             if identify else {})
     if truth is not None:  # a twin experiment: the known answer, if the emulator has it
         target = (*truth, th_id) if truth[0] in em.deltas else None
     else:
@@ -606,12 +614,6 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         progress(f"  Monte Carlo of the ranking: {identify_draws} noisy copies of {target[0]} at {target[1]:.2f}")
         ident["rank_first"] = rank_first_probability(fit, candidates, target[0], target[1], identify_draws,
                                                      theta=target[2])
-    progress(f"  baseline chi2 {chi2_b:.2f} (p {p_base:.3g}, {kind}); best {best['effect']} (dAIC vs baseline "
-             f"{best['aic'] - base_aic:+.2f}); verdict {verdict}")
-    edge = [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]
-    if edge and knob_bound == "design":
-        progress(f"  note: the baseline's {', '.join(edge)} stop at the edge of the emulator's design; more "
-                 "--iterations move the design there")
     # verification runs: baseline fit and the chosen effect's fit, real simulator, several seeds
     verified = {}
     if plan.verify_seeds and chosen is not None:
@@ -721,21 +723,22 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
 # one scipy least_squares call of a fit (Kirchberg real split, 6 calibration rows, 5 knobs, 8
 # candidates, this 2-core VM: 1,577 calls in 54 s, session 30); the up-front prediction counts them
 LSQ_CALL_S = 0.035
-STARTS = 3  # strengths a candidate's fit starts from (``Fitter.fit``)
+START_STRENGTHS = (0.15, 0.5, 0.9)  # a candidate's fit starts from each (``Fitter.fit``)
 
 
 def fit_calls(n_rows, n_knobs, n_candidates, n_strengths, iterations=0, identify=False, draws=0) -> int:
     """least_squares calls of one diagnosis: the baseline (again after each iteration), every
-    candidate from ``STARTS`` strengths, the leave-one-out refits (when the rows allow them), the
+    candidate from each of ``START_STRENGTHS``, the leave-one-out refits (when the rows allow them), the
     separability table and the Monte Carlo of the ranking."""
-    cand = n_candidates * STARTS
+    starts = len(START_STRENGTHS)
+    cand = n_candidates * starts
     calls = 1 + 2 * iterations + cand
     if n_rows > n_knobs + 2:  # leave-one-out refits of every candidate ...
         calls += n_rows * cand
     if n_rows > n_knobs + 1:  # ... and of the baseline
         calls += n_rows
     if identify:
-        calls += n_candidates * n_strengths * (1 + (n_candidates - 1) * STARTS)
+        calls += n_candidates * n_strengths * (1 + (n_candidates - 1) * starts)
     return calls + draws * cand
 
 

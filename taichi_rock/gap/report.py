@@ -32,9 +32,7 @@ def write(out, res: dict) -> None:
 
 
 def _knob_text(knobs):
-    if not knobs:
-        return "of the preset"
-    if all(abs(v - 1.0) < 1e-9 for v in knobs.values()):
+    if not knobs or all(abs(v - 1.0) < 1e-9 for v in knobs.values()):
         return "of the preset"
     return "of the calibrated baseline, " + ", ".join(f"{k} x{v:.3g}" for k, v in knobs.items())
 

@@ -67,8 +67,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
                        effect_seeds=effect_seeds, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
-                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify, identify_draws=identify_draws,
-                       progress=lambda m: None)
+                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify,
+                       identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
