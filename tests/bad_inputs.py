@@ -481,6 +481,12 @@ add(C, "`gap diagnose --emulator-sd some` (argparse)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--emulator-sd", "some", "--out", out(t)),
     r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?ignore'?\)")
+add(C, "`gap wall --cache DIR` on a folder without runs",
+    lambda t: cli("gap", "wall", "--cache", pathlib.Path(t) / "nowhere"),
+    r"error: --cache .*nowhere: no runs folder there \(a gap cache holds runs/\)")
+add(C, "`gap wall --least 0`",
+    lambda t: cli("gap", "wall", "--least", "0"),
+    r"error: argument --least: --least 0: must be >= 1")
 add(C, "`run ucs --arch tpu` (argparse)",
     lambda t: cli("run", "ucs", "--arch", "tpu", "--out", out(t)),
     r"error: argument --arch: invalid choice: 'tpu' \(choose from '?cpu'?, '?gpu'?\)")

@@ -498,18 +498,3 @@ def test_added_observables_leave_the_other_rows_noise_unchanged(monkeypatch):
     _, before = _rows({"platen_friction": 0.5}, seed=4)
     assert len(before) == 18 and len(new) == 22
     assert all(new[r["id"]] == r["value"] for r in before)
-
-
-def test_dem_wall_prediction_uses_the_latest_runs(tmp_path):
-    import os
-    from taichi_rock.gap import simulators
-    sim = simulators.DEMSimulator("kirchberg", cache_dir=tmp_path)
-    assert sim.run_wall_s()["ucs"] == simulators.RUN_WALL_S["ucs"]  # empty cache: the defaults
-    n_old = simulators.RECENT_RUNS + 5
-    for k in range(n_old + simulators.RECENT_RUNS):
-        d = tmp_path / "runs" / f"ucs_{k:03d}"
-        d.mkdir(parents=True)
-        f = d / "summary.json"
-        f.write_text(json.dumps({"scenario": "ucs", "wall_time_s": 9.0 if k < n_old else 3.0}))
-        os.utime(f, (1e9 + k, 1e9 + k))  # older runs first
-    assert sim.run_wall_s()["ucs"] == pytest.approx(3.0)

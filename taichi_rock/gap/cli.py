@@ -1,4 +1,4 @@
-"""``taichi-rock gap synth | diagnose | effects | signature | twins``."""
+"""``taichi-rock gap synth | diagnose | effects | signature | twins | wall``."""
 from __future__ import annotations
 
 import argparse
@@ -62,6 +62,12 @@ def add_parser(sub):
     _design_args(t)
     _sim_args(t)
     t.set_defaults(func=cmd_twins)
+    w = gs.add_parser("wall", help="how well the up-front wall time holds on this machine: the run cost model "
+                      "replayed on the cache's history, and the diagnoses logged there")
+    w.add_argument("--cache", default="results/gap/cache", help="folder of the DEM runs")
+    w.add_argument("--pause", type=float, default=25.0, help="s between two runs' finish that starts a new batch")
+    w.add_argument("--least", type=_positive_int("--least"), default=20, help="smallest batch replayed")
+    w.set_defaults(func=cmd_wall)
 
 
 def twins_specimens():
@@ -159,6 +165,33 @@ def cmd_effects(args):
         for p in e["parameters"]:
             print(f"  - {p['name']} [{p['unit']}]: off {p['off']}, strength 0.5 -> {p['at_strength_0.5']:.4g}, "
                   f"strength 1 -> {p['at_strength_1']}; {p['help']}")
+    return 0
+
+
+def cmd_wall(args):
+    from ..params import ParameterError
+    from . import wall
+    cache = pathlib.Path(args.cache)
+    if not (cache / "runs").is_dir():
+        raise ParameterError(f"--cache {args.cache}: no runs folder there (a gap cache holds runs/)")
+    rows = wall.replay(wall.cached_costs(cache), args.pause, args.least)
+    print(f"run cost model replayed on {cache}: each batch (runs finishing within {args.pause:g} s of the "
+          f"last) priced from the runs before it; seconds summed over the runs (one worker)")
+    for n, act, priced in rows:
+        print(f"  {n:5d} runs: took {act:8.0f} s, priced {priced:8.0f} s, took / priced {act / priced:.2f}")
+    if rows:
+        r = sorted(a / p for _, a, p in rows)
+        print(f"  took / priced: median {r[len(r) // 2]:.2f}, range {r[0]:.2f}-{r[-1]:.2f}, "
+              f"{sum(x <= wall.WALL_BAND for x in r)} of {len(r)} within the default bound x {wall.WALL_BAND}")
+    log = cache / wall.WALL_LOG
+    for line in (log.read_text().splitlines() if log.exists() else []):
+        e = json.loads(line)
+        print(f"  diagnosis ({e.get('rock')}, {e['new_runs']} new runs): predicted {e['predicted_s']:.0f} s, "
+              f"stated bound {e['bound_s'] or float('nan'):.0f} s, took {e['wall_s']:.0f} s")
+    factor, n = wall.band(cache)
+    print(f"the next diagnosis states predicted x {factor:.2f}: the worst took / predicted of the {n} latest logged "
+          f"diagnoses predicted >= {wall.BAND_MIN_S:g} s, at least x {wall.WALL_BAND:g} until {wall.BAND_MIN_LOGGED} "
+          "are logged")
     return 0
 
 

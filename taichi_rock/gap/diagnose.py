@@ -55,8 +55,10 @@ from scipy import optimize, stats
 
 from ..params import ParameterError
 from . import effects as fx
-from .identify import rank_first_probability, table as separability_table
+from . import wall
 from .data import sigma_ln, specimens
+from .identify import rank_first_probability
+from .identify import table as separability_table
 from .simulators import point
 
 BOUND = 2.5  # |ln factor| of a knob: x/ 12 (the preset is a calibrated starting point)
@@ -515,15 +517,37 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations, lhs_points,
                 effect_seeds)
     pts = plan.design_points(half_width)
-    predicted_runs = sim.predict_wall_s([p for _, _, p in pts], all_rows,
-                                        extra_points=2 * plan.verify_seeds + plan.iterations * plan.lhs_points)
+    # the points found after fits (iteration cubes, verification) are priced exactly where an
+    # earlier diagnosis of the same rows and design found them, else as the preset's runs
+    cache = getattr(sim, "cache", None)  # a DEM simulator's run folder; the analytic stand-in has none
+    memo = wall.memo_key([type(sim).__name__, getattr(sim, "rock", None), str(getattr(sim, "resolution", None)),
+                          getattr(sim, "base_dict", None), cal_rows, withheld.conditions, knobs,
+                          {k: v for k, v in plan.as_dict().items() if k not in ("iterations", "verify_seeds", "runs",
+                                                                                "fits_budget")},
+                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd])
+    known = wall.recall(cache, memo) if cache is not None else {}
+    centres = [np.array(c, float) for c in known.get("centres", [])[:plan.iterations]]
+    vkey = f"{plan.iterations}:{plan.verify_seeds}"
+    known_verify = known.get("verify", {}).get(vkey) if len(centres) == plan.iterations else None
+    known_pts = [q for it, c in enumerate(centres) for q in _iteration_points(plan, knobs, half_width, c, it)[1]]
+    predicted_runs = sim.predict_wall_s([p for _, _, p in pts] + known_pts + list(known_verify or []), all_rows,
+                                        extra_points=(plan.iterations - len(centres)) * plan.lhs_points
+                                        + (2 * plan.verify_seeds if known_verify is None else 0))
     predicted_stats = LSQ_CALL_S * fit_calls(len(cal_rows), len(knobs), len(candidates), len(plan.strengths),
                                              plan.iterations, identify, identify_draws)
     predicted = predicted_runs + predicted_stats
+    band, band_n = sim.wall_band()
+    bound = predicted * band
+    runs0 = sim.n_runs
     progress(f"gap diagnose: {len(cal_rows)} calibration rows, {len(withheld)} withheld, knobs {knobs}, "
              f"{len(candidates)} candidates; plan {plan.runs} runs (budget {budget}, runs already in the cache "
              f"are reused); predicted wall time {predicted:.0f} s (runs {predicted_runs:.0f} s, fits "
-             f"{predicted_stats:.0f} s)")
+             f"{predicted_stats:.0f} s), finishing within {bound:.0f} s (x {band:.2f}: "
+             + (f"the worst of the {band_n} latest diagnoses logged in the cache)" if band_n >= wall.BAND_MIN_LOGGED
+                else f"the worst of {band_n} logged diagnoses, at least {wall.WALL_BAND:g} until "
+                     f"{wall.BAND_MIN_LOGGED} are logged)"))
+    if cache is not None and (busy := wall.busy_note()):
+        progress(f"  {busy}")
     if not plan.fits:
         raise ParameterError(f"--budget {budget} runs is too small: the smallest plan needs {plan.runs} "
                          f"({n_cond} runs per parameter set)")
@@ -550,10 +574,11 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     # baseline's optimum (the unbounded step, so a far optimum is reached in one or two
     # iterations); the fits themselves stay inside the latest design (knob_bound "design")
     step = Fitter(em, cal_rows, sd_lab_cal, knobs, emulator_sd=use_em_sd) if knob_bound == "design" else fit
+    found = []  # the iteration centres, for ``wall.remember``
     for it in range(plan.iterations):
         c = np.array(step.fit()[0], float)
-        cube = plan.hypercube(half_width, c, batch=it + 1)
-        pts_c = [point(factors=_factors(knobs, t), seed=plan.lhs_seed(it + 1, i)) for i, t in enumerate(cube)]
+        found.append([float(x) for x in c])
+        cube, pts_c = _iteration_points(plan, knobs, half_width, c, it)
         yc = np.array([np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows, allow_failed=True)])
         a_c, J_c, _, _, _, cov_c = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c, cov=True)
         em.recentre(c, a_c, J_c, cov_base=cov_c)
@@ -626,6 +651,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         vv = sim.observe([p for _, p in vp], all_rows)
         for (label, _), v in zip(vp, vv):
             verified.setdefault(label, []).append(np.log([v[i] for i in ids]))
+    if cache is not None:
+        wall.remember(cache, memo, found, {vkey: [p for _, p in vp] if plan.verify_seeds and chosen is not None else []})
     # scores on the withheld rows: every candidate, once
     wid = [r["id"] for r in withheld.conditions]
     widx = np.array([ids.index(i) for i in wid], int)
@@ -714,9 +741,11 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "calibration_rows": [r["id"] for r in cal_rows], "withheld_rows": wid,
         "lab_values": {r["id"]: r["value"] for r in cal_rows} | dict(zip(wid, wvals)),
         "truth": truth_result,
+        "predicted_wall_bound_s": bound, "wall_band": {"factor": band, "logged_diagnoses": band_n},
         "simulator": type(sim).__name__, "runs": getattr(sim, "n_runs", None), "run_log": getattr(sim, "run_log", []),
         "wall_s": time.time() - t0,
     }
+    sim.log_wall(predicted, result["wall_s"], sim.n_runs - runs0, bound)
     return result
 
 
@@ -743,6 +772,12 @@ def fit_calls(n_rows, n_knobs, n_candidates, n_strengths, iterations=0, identify
 
 
 TRUTH = "__truth__"  # the scorer's key for the twin experiments' known answer (not a candidate)
+
+
+def _iteration_points(plan, knobs, half_width, centre, it):
+    """Gauss-Newton iteration ``it``'s hypercube around ``centre`` and its simulator points."""
+    cube = plan.hypercube(half_width, centre, batch=it + 1)
+    return cube, [point(factors=_factors(knobs, t), seed=plan.lhs_seed(it + 1, i)) for i, t in enumerate(cube)]
 
 
 def _factors(knobs, theta):

@@ -81,13 +81,50 @@ VERDICT_TEXT = {
 }
 
 
+def _emulator_check_text(check: dict) -> str:
+    if not check:
+        return "not run (no verification runs)"
+    names = {"baseline_rms_ln_error": "calibrated baseline", "chosen_rms_ln_error": "with the chosen effect"}
+    return ", ".join(f"{names.get(k, k)} {v:.2f}" for k, v in check.items())
+
+
+def _plan_text(plan: dict) -> str:
+    strengths = ", ".join(f"{s:g}" for s in plan["strengths"])
+    return (f"Plan: {plan['runs']} runs{'' if plan['fits_budget'] else ' (over the budget)'}. Knobs "
+            f"{', '.join(plan['knobs'])}; {plan['noise_seeds']} realisations at the preset, a Latin hypercube of "
+            f"{plan['lhs_points']} knob settings, every candidate at strength(s) {strengths} on {plan['effect_seeds']} "
+            f"realisations, {plan['iterations']} Gauss-Newton iteration(s) of {plan['lhs_points']} settings each, "
+            f"{plan['verify_seeds']} verification seed(s); one run per test and condition of each.")
+
+
+def _run_log_lines(r: dict) -> list:
+    """The run log as a table: each stage's runs, new runs, price and wall time, and the
+    whole diagnosis's predicted time, stated bound and wall time."""
+    log, plan = r.get("run_log") or [], r["plan"]
+    stages = ["design", *(f"iteration {i + 1}" for i in range(plan["iterations"]))]
+    stages += ["verification"] * max(len(log) - len(stages), 0)
+    L = ["| stage | runs | new | priced (s) | took (s) |", "|---|---|---|---|---|"]
+    for stage, e in zip(stages, log):
+        priced = e.get("predicted_s")
+        L.append(f"| {stage} | {e['runs']} | {e['new']} | {'-' if priced is None else f'{priced:.0f}'} | "
+                 f"{e['wall_s']:.0f} |")
+    bound = r.get("predicted_wall_bound_s")
+    L += ["", f"Whole diagnosis: predicted {r['predicted_wall_s']:.0f} s up front"
+          + (f" (stated bound {bound:.0f} s)" if bound else "") + f", took {r['wall_s']:.0f} s. A stage's price "
+          "is the mean wall time of the cached runs of each new run's kind over the workers; a stage whose points "
+          "came from fits was priced up front as runs at the preset unless an earlier diagnosis of the same rows "
+          "and design had found them.", ""]
+    return L
+
+
 def markdown(r: dict, figs=()) -> str:
     ga, gb = r["gap_after"], r["gap_before"]
     L = [f"# Sim-to-real gap diagnosis: {r.get('rock', '')}", "",
          f"Lab data: `{r.get('lab', '')}`; withheld rows: `{r['withheld_selector']}` "
          f"({len(r['withheld_rows'])} rows, scored once: {r['withheld_log']}); {len(r['calibration_rows'])} "
          f"calibration rows. Simulator: {r['simulator']}, {r['runs']} runs, {r['wall_s']:.0f} s wall "
-         f"(predicted up front: {r['predicted_wall_s']:.0f} s).", "",
+         f"(predicted up front: {r['predicted_wall_s']:.0f} s"
+         + (f", stated bound {r['predicted_wall_bound_s']:.0f} s" if r.get("predicted_wall_bound_s") else "") + ").", "",
          "## Verdict", "", f"**{r['verdict']}**: {VERDICT_TEXT[r['verdict']]}.", ""]
     if r["verdict"] != "no significant gap" or True:
         L += [f"Kind of gap on the calibration rows: **{r['gap_kind']}** (preset: chi^2 p = "
@@ -118,7 +155,7 @@ def markdown(r: dict, figs=()) -> str:
     sh = r.get("withheld_shrinkage")
     L += ["", f"Withheld gap reduced by {fmt(100 * sh, 0) if sh is not None else '-'} % "
           f"({'real runs' if 'verified' in ga else 'emulated'}). Emulator check (RMS error of ln y at the refitted "
-          f"points, real vs emulated): {r['emulator_check'] or 'not run (no verification runs)'}.", ""]
+          f"points, real runs against the emulator): {_emulator_check_text(r['emulator_check'])}.", ""]
     L += ["## Which effect", "",
           "Every candidate refitted with the knobs on the calibration rows only. Score: AIC = deviance + 2k (lower "
           "is better; deviance = chi^2 + sum ln(sd_total^2 / sd^2), where sd_total adds the emulator's own variance "
@@ -168,12 +205,11 @@ def markdown(r: dict, figs=()) -> str:
     for i, s in nf["sim_sd_ln"].items():
         L.append(f"| {i} | {s:.3f} | {nf['lab_sd_ln'].get(i, float('nan')):.3f} |")
     failed = r.get("failed_design_runs") or []
-    L += ["", "## Plan and run log", "", f"Plan: `{json.dumps(r['plan'])}`.", ""]
+    L += ["", "## Plan and run log", "", _plan_text(r["plan"]), ""]
     if failed:
         L += [f"Design runs that failed ({len(failed)}; left out of the regression for the rows they did not "
               "measure):", ""] + [f"- `{f['run']}`: {f['error']}" for f in failed] + [""]
-    L += [
-          f"Runs: {json.dumps(r['run_log'])}", ""]
+    L += _run_log_lines(r)
     for f in figs:
         L += [f"![{f}]({f})", ""]
     return "\n".join(L) + "\n"

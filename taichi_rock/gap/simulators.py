@@ -21,19 +21,14 @@ import numpy as np
 from .. import RESULTS_VERSION, calibrate, io, rocks
 from ..analysis.thresholds import crack_initiation_stress
 from ..params import ParameterError
+from ..sweep import FAILED
 from . import effects as fx
+from . import wall
 from .data import OBSERVABLES, condition_key
 
 # calibration knobs: the preset factors of ``calibrate`` and two of the creep law (factors on
 # beta_1 (rate) and beta_2 (stress sensitivity) of the rock's Hillig-Charles set)
 KNOBS = (*calibrate.KNOBS, "creep_rate", "creep_sensitivity")
-
-# mean wall time (s) of one coarse run on this machine, one core (measured; used for the
-# up-front wall-time prediction until the cache has timings of its own)
-RUN_WALL_S = {"ucs": 20.0, "triaxial": 35.0, "brazilian": 8.0, "cstbd": 30.0, "creep-ucs": 20.0,
-              "creep-cstbd": 20.0}  # creep: the creep stage only (its short-term test is a separate run)
-RECENT_RUNS = 40  # the cached runs per scenario whose wall times predict the next ones
-
 
 # a creep run that fails within its first second of creep failed on loading: the lab cannot time
 # it more finely, and an error-controlled first step can report 1e-40 s, whose logarithm would
@@ -141,60 +136,69 @@ class DEMSimulator:
                                           options=opts, name=name, effects=eff))
         return runs
 
-    def run_wall_s(self) -> dict:
-        """Mean wall time per scenario of the ``RECENT_RUNS`` latest runs in the cache (the
-        defaults where none): what a run costs changes with the code and the machine (session
-        22's pooled storage made coarse runs 2-4 x faster than the runs cached before it)."""
-        seen = {}
-        for f in (self.cache / "runs").glob("*/summary.json"):
-            try:
-                s = json.loads(f.read_text())
-                seen.setdefault(s["scenario"], []).append((f.stat().st_mtime, float(s["wall_time_s"])))
-            except (ValueError, KeyError, OSError):
-                continue
-        recent = {k: [w for _, w in sorted(v)[-RECENT_RUNS:]] for k, v in seen.items()}
-        return {**RUN_WALL_S, **{k: float(np.mean(v)) for k, v in recent.items()}}
+    def cached_costs(self) -> list:
+        return wall.cached_costs(self.cache)
 
     def predict_wall_s(self, points, rows, workers=None, extra_points=0):
         """Wall time of the runs not yet in the cache, plus ``extra_points`` parameter sets
-        whose runs are not known yet (verification), spread over the workers."""
+        whose runs are not known yet (verification, iterations: priced as the first point's runs),
+        spread over the workers. Each run is priced by ``wall.CostModel`` from the cached runs of
+        its own kind (test, condition, acting effects)."""
         import os
         n = workers or self.n_workers or os.cpu_count() or 1
         done = self.cache / "runs"
-        per = self.run_wall_s()
-        total = 0.0
-        for p in points:
-            for name, s in self._specs(p, rows).items():
-                if not (done / name / "summary.json").exists():
-                    total += per.get(s.scenario, 30.0)
-        one = sum(per.get(s.scenario, 30.0) for s in self._specs(points[0], rows).values()) if points else 0.0
+
+        def runs(p):
+            """A point's runs: a creep test's short-term run first (shared where a row asks for
+            the same test), then the rows' runs; a creep run is named after its short-term
+            load, so it is found in the cache once that load is."""
+            st = self._short_term_specs(p, rows)
+            known = {}
+            for kind, spec in st.items():
+                f = done / spec.name / "summary.json"
+                if "short_term" not in p and f.exists():
+                    known[kind] = float(json.loads(f.read_text())["peak_load_n_per_m"])
+            return {**{spec.name: spec for spec in st.values()}, **self._specs(dict(p, short_term=known) if known else p, rows)}
+        model = wall.CostModel(self.cached_costs())
+        total = sum(model.wall_s(wall.spec_kind(s)) for p in points for name, s in runs(p).items()
+                    if not any((done / name / f).exists() for f in ("summary.json", FAILED)))
+        one = sum(model.wall_s(wall.spec_kind(s)) for s in runs(points[0]).values()) if points else 0.0
         return (total + extra_points * one) / n
+
+    def wall_band(self) -> tuple:
+        return wall.band(self.cache)
+
+    def log_wall(self, predicted_s, wall_s, new_runs, bound_s=None):
+        wall.log(self.cache, predicted_s, wall_s, new_runs, bound_s, rock=self.rock)
+
+    def _short_term_specs(self, point, rows) -> dict:
+        """{creep test: the run spec of its short-term test} for the creep tests among ``rows``."""
+        st_rows = {"creep-ucs": {"test": "ucs", "observable": "peak_axial_stress"},
+                   "creep-cstbd": {"test": "cstbd", "observable": "K_Ic"}}
+        out = {}
+        for kind in sorted({r["test"] for r in rows if r["test"] in st_rows}):
+            r = dict(st_rows[kind], s3_pa=0.0, load_ratio=None, theta_deg=0.0, id=f"short-term {kind}")
+            (spec,) = self._specs(point, [r]).values()
+            if kind == "creep-cstbd":  # the creep CSTBD's own disc (Table 4.4: 75 mm, alpha 0.61)
+                from scenarios.creep import CreepCSTBD
+                spec.options.update(diameter_m=CreepCSTBD.options["diameter_m"].default,
+                                    alpha=CreepCSTBD.options["alpha"].default)
+                spec.name = f"cstbd_{_run_digest([spec.rock, spec.options], spec.effects, spec.seed, self.resolution)}"
+            out[kind] = spec
+        return out
 
     def short_term_loads(self, points, rows):
         """Creep runs load to a ratio of the short-term peak of the same specimen: run those
         short-term tests first (the ucs / cstbd runs of the same parameter set, shared with
         any time-independent rows) and return {(point index, creep test): peak load N/m}."""
         from ..sweep import run_sweep
-        kinds = sorted({r["test"] for r in rows if r["test"] in ("creep-ucs", "creep-cstbd")})
-        if not kinds:
-            return {}
-        st_rows = {"creep-ucs": {"test": "ucs", "observable": "peak_axial_stress"},
-                   "creep-cstbd": {"test": "cstbd", "observable": "K_Ic"}}
         specs, where = {}, {}
         for k, p in enumerate(points):
-            for kind in kinds:
-                r = dict(st_rows[kind], s3_pa=0.0, load_ratio=None, theta_deg=0.0, id=f"short-term {kind}")
-                sp = self._specs(p, [r])
-                if kind == "creep-cstbd":  # the creep CSTBD's own disc (Table 4.4: 75 mm, alpha 0.61)
-                    from scenarios.creep import CreepCSTBD
-                    (name, spec), = sp.items()
-                    spec.options.update(diameter_m=CreepCSTBD.options["diameter_m"].default,
-                                        alpha=CreepCSTBD.options["alpha"].default)
-                    spec.name = f"cstbd_{_run_digest([spec.rock, spec.options], spec.effects, spec.seed, self.resolution)}"
-                    sp = {spec.name: spec}
-                (name, spec), = sp.items()
-                specs[name] = spec
-                where[(k, kind)] = name
+            for kind, spec in self._short_term_specs(p, rows).items():
+                specs[spec.name] = spec
+                where[(k, kind)] = spec.name
+        if not specs:
+            return {}
         res = run_sweep(list(specs.values()), client=self.client, scheduler=self.scheduler,
                         n_workers=self.n_workers, out_root=self.cache / "runs", retries=1)
         by = {r["run"]: r for r in res}
@@ -228,12 +232,13 @@ class DEMSimulator:
         for specs in per_point:
             todo.update(specs)
         t0 = time.time()
+        priced = self.predict_wall_s(points, rows)  # this batch's price, for the run log
         res = run_sweep(list(todo.values()), client=self.client, scheduler=self.scheduler, n_workers=self.n_workers,
                         out_root=self.cache / "runs", retries=1)
         by = {r["run"]: r for r in res}
         fresh = [r for r in res if r.get("status") == "ok"]
         self.n_runs += len(fresh)
-        self.run_log.append({"runs": len(todo), "new": len(fresh), "wall_s": time.time() - t0})
+        self.run_log.append({"runs": len(todo), "new": len(fresh), "wall_s": time.time() - t0, "predicted_s": priced})
         out = []
         for p, specs in zip(points, per_point):
             vals = {}
@@ -354,6 +359,12 @@ class AnalyticSimulator:
 
     def predict_wall_s(self, points, rows, workers=None, extra_points=0):
         return 0.0
+
+    def wall_band(self):
+        return 1.0, 0
+
+    def log_wall(self, predicted_s, wall_s, new_runs, bound_s=None):
+        pass
 
 
 def simulated_value(observable: str, v) -> float:
