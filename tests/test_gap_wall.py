@@ -106,6 +106,7 @@ def test_wall_band_is_the_worst_logged_diagnosis(tmp_path):
     assert sim.wall_band() == (wall.WALL_BAND, 0)
     sim.log_wall(100.0, 120.0, 10)
     sim.log_wall(10.0, 100.0, 1)  # predicted under BAND_MIN_S: not counted
+    sim.log_wall(900.0, 70.0, 0)  # no new run (everything was cached): not counted
     sim.log_wall(200.0, 150.0, 20)
     assert sim.wall_band() == (wall.WALL_BAND, 2)  # the default while few are logged ...
     sim.log_wall(100.0, 190.0, 30)

@@ -190,7 +190,7 @@ def cmd_wall(args):
               f"stated bound {e['bound_s'] or float('nan'):.0f} s, took {e['wall_s']:.0f} s")
     factor, n = wall.band(cache)
     print(f"the next diagnosis states predicted x {factor:.2f}: the worst took / predicted of the {n} latest logged "
-          f"diagnoses predicted >= {wall.BAND_MIN_S:g} s, at least x {wall.WALL_BAND:g} until {wall.BAND_MIN_LOGGED} "
+          f"diagnoses predicted >= {wall.BAND_MIN_S:g} s with new runs, at least x {wall.WALL_BAND:g} until {wall.BAND_MIN_LOGGED} "
           "are logged")
     return 0
 

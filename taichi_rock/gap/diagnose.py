@@ -652,7 +652,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         for (label, _), v in zip(vp, vv):
             verified.setdefault(label, []).append(np.log([v[i] for i in ids]))
     if cache is not None:
-        wall.remember(cache, memo, found, {vkey: [p for _, p in vp] if plan.verify_seeds and chosen is not None else []})
+        wall.remember(cache, memo, found,
+                      {vkey: [p for _, p in vp] if plan.verify_seeds and chosen is not None else []})
     # scores on the withheld rows: every candidate, once
     wid = [r["id"] for r in withheld.conditions]
     widx = np.array([ids.index(i) for i in wid], int)

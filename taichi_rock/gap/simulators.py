@@ -158,7 +158,8 @@ class DEMSimulator:
                 f = done / spec.name / "summary.json"
                 if "short_term" not in p and f.exists():
                     known[kind] = float(json.loads(f.read_text())["peak_load_n_per_m"])
-            return {**{spec.name: spec for spec in st.values()}, **self._specs(dict(p, short_term=known) if known else p, rows)}
+            rows_runs = self._specs(dict(p, short_term=known) if known else p, rows)
+            return {**{spec.name: spec for spec in st.values()}, **rows_runs}
         model = wall.CostModel(self.cached_costs())
         total = sum(model.wall_s(wall.spec_kind(s)) for p in points for name, s in runs(p).items()
                     if not any((done / name / f).exists() for f in ("summary.json", FAILED)))

@@ -20,13 +20,14 @@ MIN_RUNS = 3  # fewer cached runs of a kind than this: predict from the next coa
 # the options that set what a run costs beyond the machine: its condition (a triaxial test at
 # 30 MPa runs to a larger strain than at 10 MPa; a creep run at a low load ratio takes more steps)
 COST_OPTIONS = ("confining_pa", "theta_deg", "load_ratio", "diameter_m")
-# the bound a diagnosis states up front: its predicted wall time x the largest actual / predicted
+# the bound a diagnosis states up front: its predicted wall time x the largest took / predicted
 # ratio of the latest ``BAND_DIAGNOSES`` diagnoses logged in the cache (``WALL_LOG``) that were
-# predicted at least ``BAND_MIN_S``, and at least ``WALL_BAND`` until ``BAND_MIN_LOGGED`` are
-# logged (a few quiet diagnoses do not yet say how this machine is used). 1.5: the
-# cache of sessions 30-31 replayed batch by batch (``replay``: each priced by ``CostModel`` from the
-# runs before it), 16 of the 17 batches of >= 20 runs took at most 1.5 x their price (0.66-1.64 x;
-# the 1.64 ran beside other work: 160 ns per sub-contact step against 67-85 ns on the quiet machine)
+# predicted at least ``BAND_MIN_S`` and made new runs; at least ``WALL_BAND`` until
+# ``BAND_MIN_LOGGED`` are logged (a few quiet diagnoses do not yet say how this machine is used).
+# 1.5: the cache of sessions 30-31 replayed batch by batch (``replay``: each priced by
+# ``CostModel`` from the runs before it), 16 of the 17 batches of >= 20 runs took at most 1.5 x
+# their price (0.66-1.64 x; the 1.64 ran beside other work: 160 ns per sub-contact step against
+# 67-85 ns on the quiet machine)
 WALL_LOG = "wall_log.jsonl"
 MEMO = "plans"  # per diagnosis design: the points its fits led to (``remember``)
 WALL_BAND = 1.5
@@ -36,8 +37,8 @@ BAND_DIAGNOSES, BAND_MIN_S, BAND_MIN_LOGGED = 10, 60.0, 5
 def cost_kind(scenario: str, options: dict, effects=None) -> tuple:
     """What a run costs depends on, beyond the machine: its test, its condition
     (``COST_OPTIONS``) and which effects act (breakable grains end a confined test early,
-    a fast loading rate takes a tenth of the steps), not the knob factors (session 30's cache:
-    the iterated knobs' triaxial runs took 18.5 s, the preset's 17.8 s)."""
+    a fast loading rate takes a tenth of the steps). The knob factors matter less than the
+    machine's state and are left out (``CostModel``)."""
     cond = tuple(None if options.get(k) is None else round(float(options[k]), 6) for k in COST_OPTIONS)
     return scenario, cond, tuple(sorted(k for k, v in (effects or {}).items() if v))
 
@@ -147,7 +148,7 @@ def band(cache) -> tuple:
         for line in path.read_text().splitlines():
             try:
                 e = json.loads(line)
-                if float(e["predicted_s"]) >= BAND_MIN_S:
+                if float(e["predicted_s"]) >= BAND_MIN_S and int(e["new_runs"]) > 0:  # the bound is about runs
                     ratios.append(float(e["wall_s"]) / float(e["predicted_s"]))
             except (ValueError, KeyError, TypeError):
                 continue
