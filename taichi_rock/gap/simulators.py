@@ -144,8 +144,6 @@ class DEMSimulator:
         whose runs are not known yet (verification, iterations: priced as the first point's runs),
         spread over the workers. Each run is priced by ``wall.CostModel`` from the cached runs of
         its own kind (test, condition, acting effects)."""
-        import os
-        n = workers or self.n_workers or os.cpu_count() or 1
         done = self.cache / "runs"
 
         def runs(p):
@@ -161,10 +159,19 @@ class DEMSimulator:
             rows_runs = self._specs(dict(p, short_term=known) if known else p, rows)
             return {**{spec.name: spec for spec in st.values()}, **rows_runs}
         model = wall.CostModel(self.cached_costs())
-        total = sum(model.wall_s(wall.spec_kind(s)) for p in points for name, s in runs(p).items()
-                    if not any((done / name / f).exists() for f in ("summary.json", FAILED)))
+        total = self._unfinished_wall_s([s for p in points for s in runs(p).values()], model)
         one = sum(model.wall_s(wall.spec_kind(s)) for s in runs(points[0]).values()) if points else 0.0
-        return (total + extra_points * one) / n
+        return (total + extra_points * one) / self._workers(workers)
+
+    def _workers(self, workers=None) -> int:
+        import os
+        return workers or self.n_workers or os.cpu_count() or 1
+
+    def _unfinished_wall_s(self, specs, model) -> float:
+        """Summed price of the runs among ``specs`` not finished (nor kept as a failure) in the cache."""
+        done = self.cache / "runs"
+        return sum(model.wall_s(wall.spec_kind(s)) for s in {s.name: s for s in specs}.values()
+                   if not any((done / s.name / f).exists() for f in ("summary.json", FAILED)))
 
     def wall_band(self) -> tuple:
         return wall.band(self.cache)
@@ -233,7 +240,7 @@ class DEMSimulator:
         for specs in per_point:
             todo.update(specs)
         t0 = time.time()
-        priced = self.predict_wall_s(points, rows)  # this batch's price, for the run log
+        priced = self._unfinished_wall_s(todo.values(), wall.CostModel(self.cached_costs())) / self._workers()
         res = run_sweep(list(todo.values()), client=self.client, scheduler=self.scheduler, n_workers=self.n_workers,
                         out_root=self.cache / "runs", retries=1)
         by = {r["run"]: r for r in res}
