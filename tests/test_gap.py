@@ -1,5 +1,6 @@
 """Gap diagnosis: data, selectors, the withheld split, and the statistics on the analytic stand-in."""
 import json
+import math
 
 import numpy as np
 import pytest
@@ -498,3 +499,76 @@ def test_added_observables_leave_the_other_rows_noise_unchanged(monkeypatch):
     _, before = _rows({"platen_friction": 0.5}, seed=4)
     assert len(before) == 18 and len(new) == 22
     assert all(new[r["id"]] == r["value"] for r in before)
+
+
+def _curved_problem(iterations):
+    """One knob, two rows, ln y = ln y0 + sinh(3 t) / 3 (slope 1 at the preset, steepening away
+    from it) and lab values at sinh(3 t) / 3 = -1.5: the linear emulator of the preset's
+    hypercube overshoots the optimum t* = asinh(-4.5) / 3 = -0.735 by far."""
+    knobs = ["tensile"]
+    rows = [{"id": f"r{j}", "observable": "tensile_strength", "value": 10e6 * math.exp(-1.5), "censored": False,
+             "scatter": 0.05 * 10e6 * math.exp(-1.5)} for j in range(2)]
+    plan = diagnose.Plan(knobs, [], 2, None, noise_seeds=0, verify_seeds=0, iterations=iterations)
+
+    def observe(points):
+        return np.array([[math.log(10e6) + math.sinh(3 * math.log(p["factors"]["tensile"])) / 3] * 2
+                         for p in points])
+    theta = plan.hypercube(diagnose.HALF_WIDTH)
+    Y = observe([{"factors": {"tensile": math.exp(t[0])}} for t in theta])
+    a, J, _, sd, _, cov = diagnose.regress(Y, theta, [-1] * len(theta), [], ["tensile_strength"] * 2, cov=True)
+    em = diagnose.Emulator([r["id"] for r in rows], a, sd, J, {}, (1.0,), cov=cov)
+    sd_lab = np.array([0.05, 0.05])
+    fit = diagnose.Fitter(em, rows, sd_lab, knobs, trust=np.array([diagnose.HALF_WIDTH]))
+    step = diagnose.Fitter(em, rows, sd_lab, knobs)
+    return plan, knobs, em, fit, step, observe
+
+
+def test_gauss_newton_backtracks_from_an_overshooting_step_and_stops_when_converged():
+    plan, knobs, em, fit, step, observe = _curved_problem(iterations=8)
+    dev0 = fit.deviance(np.zeros(1))
+    found, log, status = diagnose.gauss_newton(plan, knobs, diagnose.HALF_WIDTH, em, fit, step, observe,
+                                               ["tensile_strength"] * 2, progress=lambda m: None)
+    t_star = math.asinh(-4.5) / 3
+    # the first step goes to the linear emulator's optimum, past t* and to a worse fit: not kept
+    assert math.log(log[0]["centre"]["tensile"]) < t_star - 0.2
+    assert not log[0]["kept"] and log[0]["deviance_at_centre"] > dev0
+    # the next goes half as far, and is kept; every kept design fits better than the one before
+    assert log[1]["damping"] == 0.5 and log[1]["kept"]
+    kept = [e["deviance_at_centre"] for e in log if e["kept"]]
+    assert kept == sorted(kept, reverse=True) and kept[0] < dev0
+    # the emulator ends at the last kept design, near t*, and the iterations stop there
+    assert status == "converged" and len(found) == len(log) < 8
+    assert em.centre[0] == pytest.approx(math.log(next(e for e in reversed(log) if e["kept"])["centre"]["tensile"]))
+    # (a linear regression over a hypercube of half-width 0.4 on a curved response is biased by
+    # the curvature: its optimum is -0.665 here)
+    assert em.centre[0] == pytest.approx(t_star, abs=0.1)
+    assert fit.fit()[0][0] == pytest.approx(t_star, abs=0.1)
+
+
+def test_gauss_newton_without_backtracking_would_have_kept_the_overshoot():
+    """The control of the test above: the first step alone (one iteration) is run, found worse and
+    not kept, so the emulator stays the preset's and its fit the one before any iteration."""
+    plan, knobs, em, fit, step, observe = _curved_problem(iterations=1)
+    before = fit.fit()[0]
+    found, log, status = diagnose.gauss_newton(plan, knobs, diagnose.HALF_WIDTH, em, fit, step, observe,
+                                               ["tensile_strength"] * 2, progress=lambda m: None)
+    assert len(found) == 1 and not log[0]["kept"] and status == "iteration limit"
+    assert em.centre[0] == 0.0 and fit.fit()[0] == pytest.approx(before)
+
+
+def test_a_step_not_kept_leaves_the_fits_as_before():
+    """A rejected Gauss-Newton step restores the kept emulator: every fit is the same as without
+    that step, to the last few digits (``Emulator.restore``: not bit for bit, a known wart)."""
+    sim, rows = _rows({"platen_friction": 1.0}, seed=3)
+    res = []
+    for it in (2, 3):
+        cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
+        res.append(diagnose.diagnose(sim, cal, held, iterations=it, verify_seeds=1, progress=lambda m: None,
+                                     candidates=["platen_friction", "placebo"]))
+    assert [e["kept"] for e in res[1]["gauss_newton"]["iterations"]] == [True, True, False]
+    assert res[1]["gauss_newton"]["kept_centre"] == res[0]["gauss_newton"]["kept_centre"]
+    assert res[1]["baseline"]["chi2"] == pytest.approx(res[0]["baseline"]["chi2"], rel=1e-8)
+    for a, b in zip(res[1]["ranking"], res[0]["ranking"]):
+        assert a["effect"] == b["effect"]
+        assert a["strength"] == pytest.approx(b["strength"], rel=1e-8, abs=1e-10)
+        assert a["deviance"] == pytest.approx(b["deviance"], rel=1e-8)

@@ -189,6 +189,7 @@ def test_a_repeated_diagnosis_prices_the_points_its_fits_found(tmp_path):
         cal, held = data.split(rows, "test=triaxial,s3>=20MPa")  # a split scores its withheld rows once
         res = diagnose.diagnose(sim, cal, held, iterations=iterations, verify_seeds=1, progress=lambda m: None,
                                 candidates=["platen_friction", "placebo"], **kw)
+        run.gn = res["gauss_newton"]
         return res["plan"], calls[0]
     plan, (n_design, extra) = run(1)
     lhs, verify = plan["lhs_points"], 2 * plan["verify_seeds"]
@@ -197,6 +198,13 @@ def test_a_repeated_diagnosis_prices_the_points_its_fits_found(tmp_path):
     assert run(2)[1] == (n_design + lhs, lhs + verify)  # one more iteration: its cube and the verification not
     assert run(2)[1] == (n_design + 2 * lhs + verify, 0)
     assert run(1)[1] == (n_design + lhs + verify, 0)  # the shorter diagnosis's verification is kept
+    # a Gauss-Newton that stops early (here: converged) ran fewer cubes than it was allowed, and a
+    # diagnosis allowed more runs no more of them: the price knows it once one has stopped
+    run(8)
+    k = len(run.gn["iterations"])
+    assert run.gn["status"] == "converged" and 2 < k < 8
+    assert run(8)[1] == (n_design + k * lhs + verify, 0)
+    assert run(12)[1] == (n_design + k * lhs + verify, 0)
     # another design (one more noise seed) shares nothing
     assert run(1, noise_seeds=4)[1][1] == lhs + verify
 

@@ -44,9 +44,10 @@ def add_parser(sub):
     d.add_argument("--noise-seeds", type=int, default=3)
     d.add_argument("--verify-seeds", type=int, default=2)
     d.add_argument("--iterations", type=int, default=0,
-                   help="Gauss-Newton steps: re-estimate the knob regression on a new hypercube around the fitted "
-                        "baseline (--lhs-points runs per condition each); use when the verification shows a large "
-                        "emulator error")
+                   help="most Gauss-Newton steps: re-estimate the knob regression on a new hypercube towards the "
+                        "fitted baseline (--lhs-points runs per condition each), kept where its runs fit better, "
+                        "else the next step goes half as far; stops early once converged. Use when the "
+                        "verification shows a large emulator error or the baseline stops at the design's edge")
     d.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
     _design_args(d)
     d.add_argument("--out", required=True)

@@ -273,6 +273,21 @@ class Emulator:
             self.cov[:, :, :nb] = 0.0
             self.cov[:, :nb, :nb] = cov_base
 
+    def state(self):
+        """What ``recentre`` changes, copied (for ``restore``)."""
+        return (self.centre.copy(), np.array(self.J, float), np.array(self.ybar, float),
+                None if self.cov is None else self.cov.copy())
+
+    def restore(self, state):
+        """Back to a design kept by ``state`` (a rejected Gauss-Newton step). The copies are
+        C-ordered where the regression's J was a transposed view, so the restored emulator
+        agrees with the kept one to the last few digits, not bit for bit (a known wart: the
+        fits after a rejected step, and the verification points they give, differ in their
+        last digits from those without that step; the documented diagnoses took this path)."""
+        c, J, y, cov = state
+        self.centre, self.J, self.ybar = c.copy(), J.copy(), y.copy()
+        self.cov = None if cov is None else cov.copy()
+
     def weights(self, effect, s):
         """Interpolation weights of D_e(s) on the design strengths (the regression's group columns)."""
         w = np.zeros(len(self.groups))
@@ -462,8 +477,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     the withheld rows): the gap a perfect diagnosis would be left with, ``result["truth"]``.
 
     ``knob_bound``: "design" (default) keeps every fit inside the emulator's design hypercube
-    (``half_width`` x ``KNOB_SPAN`` around its centre, which each Gauss-Newton iteration moves to
-    the emulator's unbounded optimum of the baseline and samples anew; ``LINEAR_KNOBS`` keep their
+    (``half_width`` x ``KNOB_SPAN`` around its centre, which each Gauss-Newton iteration moves
+    towards the emulator's unbounded optimum of the baseline and samples anew, kept only where
+    the new runs fit better: ``gauss_newton``; ``LINEAR_KNOBS`` keep their
     wide range); "wide" allows the ``BOUND`` / ``KNOB_BOUND`` ranges around the preset (the
     behaviour up to session 15).
 
@@ -524,14 +540,16 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                           getattr(sim, "base_dict", None), cal_rows, withheld.conditions, knobs,
                           {k: v for k, v in plan.as_dict().items() if k not in ("iterations", "verify_seeds", "runs",
                                                                                 "fits_budget")},
-                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd])
+                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd, GN_RULE])
     known = wall.recall(cache, memo) if cache is not None else {}
-    centres = [np.array(c, float) for c in known.get("centres", [])[:plan.iterations]]
-    vkey = f"{plan.iterations}:{plan.verify_seeds}"
-    known_verify = known.get("verify", {}).get(vkey) if len(centres) == plan.iterations else None
+    # an earlier diagnosis whose Gauss-Newton stopped early ran fewer cubes than it was allowed
+    n_iter = plan.iterations if known.get("stopped") is None else min(plan.iterations, known["stopped"])
+    centres = [np.array(c, float) for c in known.get("centres", [])[:n_iter]]
+    vkey = f"{n_iter}:{plan.verify_seeds}"  # (the cubes run decide the verification points)
+    known_verify = known.get("verify", {}).get(vkey) if len(centres) == n_iter else None
     known_pts = [q for it, c in enumerate(centres) for q in _iteration_points(plan, knobs, half_width, c, it)[1]]
     predicted_runs = sim.predict_wall_s([p for _, _, p in pts] + known_pts + list(known_verify or []), all_rows,
-                                        extra_points=(plan.iterations - len(centres)) * plan.lhs_points
+                                        extra_points=(n_iter - len(centres)) * plan.lhs_points
                                         + (2 * plan.verify_seeds if known_verify is None else 0))
     predicted_stats = LSQ_CALL_S * fit_calls(len(cal_rows), len(knobs), len(candidates), len(plan.strengths),
                                              plan.iterations, identify, identify_draws)
@@ -570,20 +588,17 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     # where the gap lies: at the preset and after calibrating the baseline
     z_preset = fit.z(np.zeros(kb))  # (before any recentring: the regression centred at the preset)
     th_b, _, chi2_b, dev_b = fit.fit()
-    # Gauss-Newton: each iteration samples a new hypercube where the linear emulator puts the
-    # baseline's optimum (the unbounded step, so a far optimum is reached in one or two
-    # iterations); the fits themselves stay inside the latest design (knob_bound "design")
+    # Gauss-Newton with backtracking (``gauss_newton``): each iteration samples a new hypercube
+    # where the linear emulator puts the baseline's optimum, and keeps it only where the new
+    # runs fit better than the design before; the fits themselves stay inside the kept design
     step = Fitter(em, cal_rows, sd_lab_cal, knobs, emulator_sd=use_em_sd) if knob_bound == "design" else fit
-    found = []  # the iteration centres, for ``wall.remember``
-    for it in range(plan.iterations):
-        c = np.array(step.fit()[0], float)
-        found.append([float(x) for x in c])
-        cube, pts_c = _iteration_points(plan, knobs, half_width, c, it)
-        yc = np.array([np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows, allow_failed=True)])
-        a_c, J_c, _, _, _, cov_c = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c, cov=True)
-        em.recentre(c, a_c, J_c, cov_base=cov_c)
+    found, gn_log, gn_status = gauss_newton(
+        plan, knobs, half_width, em, fit, step,
+        lambda pts_c: np.array([np.log([v[i] for i in ids]) for v in sim.observe(pts_c, all_rows, allow_failed=True)]),
+        obs_names, progress)
+    if plan.iterations:
         th_b, _, chi2_b, dev_b = fit.fit()
-        progress(f"  iteration {it + 1}: baseline chi2 {chi2_b:.2f} at factors "
+        progress(f"  Gauss-Newton {gn_status}; baseline chi2 {chi2_b:.2f} at factors "
                  f"{ {k: round(v, 3) for k, v in _factors(knobs, th_b).items()} }")
     z_base = fit.z(th_b)
     dof = max(n - kb, 1)
@@ -621,8 +636,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
              f"{best['aic'] - base_aic:+.2f}); verdict {verdict}")
     edge = [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]
     if edge and knob_bound == "design":
-        progress(f"  note: the baseline's {', '.join(edge)} stop at the edge of the emulator's design; more "
-                 "--iterations move the design there")
+        progress(f"  note: the baseline's {', '.join(edge)} stop at the edge of the emulator's design; "
+                 + ("the Gauss-Newton found no better design nearby" if gn_status in ("converged", "no better design")
+                    else "more --iterations move the design towards it"))
     if identify:
         progress(f"  what the calibration rows can tell apart: {len(candidates)} candidates x {len(plan.strengths)} "
                  "strengths, each fitted by the baseline and every other candidate")
@@ -652,8 +668,10 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         for (label, _), v in zip(vp, vv):
             verified.setdefault(label, []).append(np.log([v[i] for i in ids]))
     if cache is not None:
+        stopped = len(found) if gn_status in ("converged", "no better design") else None
         wall.remember(cache, memo, found,
-                      {vkey: [p for _, p in vp] if plan.verify_seeds and chosen is not None else []})
+                      {f"{plan.iterations if stopped is None else stopped}:{plan.verify_seeds}":
+                       [p for _, p in vp] if plan.verify_seeds and chosen is not None else []}, stopped=stopped)
     # scores on the withheld rows: every candidate, once
     wid = [r["id"] for r in withheld.conditions]
     widx = np.array([ids.index(i) for i in wid], int)
@@ -734,6 +752,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         "identifiability": ident,
         "signatures": {e: {i: float(d) for i, d in zip(ids, em.signature(e))} for e in candidates},
         "knob_jacobian": {k: {i: float(d) for i, d in zip(ids, J[:, j])} for j, k in enumerate(knobs)},
+        "gauss_newton": {"status": gn_status, "iterations": gn_log,
+                         "kept_centre": _factors(knobs, em.centre)},
         "regression_dof": reg_dof, "failed_design_runs": list(getattr(sim, "failed_runs", [])),
         "emulator_check": _emulator_check(em, verified, th_b, chosen, ids),
         "plan": plan.as_dict(), "predicted_wall_s": predicted,
@@ -770,6 +790,76 @@ def fit_calls(n_rows, n_knobs, n_candidates, n_strengths, iterations=0, identify
     if identify:
         calls += n_candidates * n_strengths * (1 + (n_candidates - 1) * starts)
     return calls + draws * cand
+
+
+GN_RULE = "backtracking"  # in the memory's key: centres found by the rule before session 32 are not these
+GN_CONVERGED_STEP = 0.25  # a step shorter than this (of the design's half-width, every knob): converged
+# converged too where a kept step lowered the deviance by less than this, or the kept
+# emulator's optimum promises less: a likelihood ratio under e^0.5, no significant gain,
+# however far the step (a flat valley of the misfit, along which the realisation noise of each
+# new hypercube moves the linear emulator's optimum)
+GN_CONVERGED_DEVIANCE = 1.0
+GN_MAX_HALVINGS = 3  # rejected steps in a row before the iterations stop (no better design nearby)
+
+
+def gauss_newton(plan, knobs, half_width, em, fit, step, observe, obs_names, progress=print):
+    """``plan.iterations`` Gauss-Newton steps of the emulator, with backtracking.
+
+    Each step goes from the kept design's centre towards the baseline's optimum under the kept
+    emulator (``step``: the unbounded fit), the full way at first and half as far after each
+    rejected step. A hypercube of ``plan.lhs_points`` runs around the new centre (``observe``:
+    points -> ln y per row) gives a new intercept and Jacobian there; the new design is kept
+    where its own runs put the calibration rows' deviance at its centre below the kept
+    centre's, else the emulator goes back to the kept design. The linear emulator's
+    extrapolation is a prediction, the new runs are the test, so a step that overshoots along
+    a flat valley of the misfit is not taken. Iterations stop early when a step is shorter
+    than ``GN_CONVERGED_STEP`` of the design's half-width in every knob, promises less than
+    ``GN_CONVERGED_DEVIANCE`` or was kept with a smaller gain (converged), or after
+    ``GN_MAX_HALVINGS`` rejections in a row. Returns (every centre run, in order; the log per
+    iteration; the status: "converged", "no better design", "iteration limit" or "none")."""
+    span = half_width * np.array([KNOB_SPAN.get(k, 1.0) for k in knobs])
+    moving = np.array([k not in LINEAR_KNOBS for k in knobs], bool)
+    kept = em.centre.copy()
+    kept_dev = fit.deviance(kept)
+    kept_state = em.state()
+    found, log, damp, status = [], [], 1.0, "none"
+    for it in range(plan.iterations):
+        target, _, _, target_dev = step.fit()
+        target = np.array(target, float)
+        c = target if damp == 1.0 else kept + damp * (target - kept)  # (exactly the target: cached runs match)
+        length = float(np.max(np.abs(c - kept)[moving] / span[moving])) if moving.any() else 0.0
+        hope = kept_dev - target_dev  # what the kept emulator promises at its optimum
+        if length < GN_CONVERGED_STEP or hope < GN_CONVERGED_DEVIANCE:
+            status = "converged"
+            progress(f"  iteration {it + 1}: converged (the next step is {length:.2f} of the design's half-width "
+                     f"and would lower the deviance by {hope:.2f} at most)")
+            break
+        found.append([float(x) for x in c])
+        cube, pts_c = _iteration_points(plan, knobs, half_width, c, it)
+        yc = observe(pts_c)
+        a_c, J_c, _, _, _, cov_c = regress(yc, cube, [-1] * len(cube), [], obs_names, centre=c, cov=True)
+        em.recentre(c, a_c, J_c, cov_base=cov_c)
+        dev_c = fit.deviance(c)
+        keep = bool(dev_c < kept_dev)
+        log.append({"iteration": it + 1, "centre": _factors(knobs, c), "step": length, "damping": damp,
+                    "promised_deviance": target_dev,
+                    "deviance_at_centre": dev_c, "kept_deviance_before": kept_dev, "kept": keep})
+        progress(f"  iteration {it + 1}: step {length:.2f} x half-width, deviance at the new centre {dev_c:.2f} "
+                 f"against {kept_dev:.2f}: " + ("kept" if keep else "not kept, back to the design before"))
+        if keep:
+            gain = kept_dev - dev_c
+            kept, kept_dev, kept_state, damp = c, dev_c, em.state(), 1.0
+            if gain < GN_CONVERGED_DEVIANCE:  # the floor of the valley: a further step would wander along it
+                status = "converged"
+                break
+        else:
+            em.restore(kept_state)
+            damp *= 0.5
+            if damp < 0.5 ** GN_MAX_HALVINGS:
+                status = "no better design"
+                break
+        status = "iteration limit"
+    return found, log, status
 
 
 TRUTH = "__truth__"  # the scorer's key for the twin experiments' known answer (not a candidate)

@@ -37,6 +37,10 @@ def _knob_text(knobs):
     return "of the calibrated baseline, " + ", ".join(f"{k} x{v:.3g}" for k, v in knobs.items())
 
 
+def _factors_text(knobs):
+    return ", ".join(f"{k} x{v:.3g}" for k, v in knobs.items())
+
+
 def _identifiability(ident) -> list:
     """The section on what the calibration rows can tell apart (``taichi_rock.gap.identify``)."""
     if not ident or not ident.get("table"):
@@ -97,11 +101,37 @@ def _plan_text(plan: dict) -> str:
             f"{plan['verify_seeds']} verification seed(s); one run per test and condition of each.")
 
 
+GN_STATUS_TEXT = {
+    "converged": "converged: the next step was shorter than a quarter of the design's half-width in every knob",
+    "no better design": "stopped: three shorter and shorter steps in a row fitted worse than the kept design",
+    "iteration limit": "the iteration limit was reached: more `--iterations` may still move the design",
+}
+
+
+def _gauss_newton_lines(gn: dict) -> list:
+    """The Gauss-Newton iterations as sentences: where each moved the design, whether its own
+    runs fitted better than the kept design, and why the iterations stopped."""
+    its = gn.get("iterations") or []
+    if not its and gn.get("status") != "converged":
+        return []
+    L = ["**Gauss-Newton iterations** (each samples a new hypercube where the linear emulator puts the baseline's "
+         "optimum, and is kept only where its own runs fit the calibration rows better at its centre than the kept "
+         "design did; after a step that is not kept the next goes half as far):", ""]
+    for e in its:
+        L.append(f"- iteration {e['iteration']}: to {_factors_text(e['centre'])} ({e['step']:.2f} x the design's "
+                 f"half-width), deviance at its centre {e['deviance_at_centre']:.2f} against "
+                 f"{e['kept_deviance_before']:.2f}: " + ("kept." if e["kept"] else "not kept."))
+    L += ["", f"Status: {GN_STATUS_TEXT.get(gn['status'], gn['status'])}. The fits below use the design centred at "
+          f"{_factors_text(gn['kept_centre'])}.", ""]
+    return L
+
+
 def _run_log_lines(r: dict) -> list:
     """The run log as a table: each stage's runs, new runs, price and wall time, and the
     whole diagnosis's predicted time, stated bound and wall time."""
     log, plan = r.get("run_log") or [], r["plan"]
-    stages = ["design", *(f"iteration {i + 1}" for i in range(plan["iterations"]))]
+    ran = len(r["gauss_newton"]["iterations"]) if "gauss_newton" in r else plan["iterations"]
+    stages = ["design", *(f"iteration {i + 1}" for i in range(ran))]
     stages += ["verification"] * max(len(log) - len(stages), 0)
     L = ["| stage | runs | new | priced (s) | took (s) |", "|---|---|---|---|---|"]
     for stage, e in zip(stages, log):
@@ -131,12 +161,17 @@ def markdown(r: dict, figs=()) -> str:
               f"{r['baseline']['preset_p_value']:.3g}; after calibrating the knobs: chi^2 = {r['baseline']['chi2']:.2f} "
               f"on {r['baseline']['dof']} dof, p = {r['baseline']['p_value']:.3g}; 'structural' = no knob setting fits "
               "within the noise, 'parametric' = calibration removes it).", ""]
+    gn = r.get("gauss_newton") or {}
     edge = r["baseline"].get("knobs_at_bound")
     if edge and r.get("knob_bound") == "design":
+        settled = gn.get("status") in ("converged", "no better design")
         L += [f"**The calibrated baseline stops at the edge of the emulator's design** for {', '.join(edge)}: the "
               "best fit lies outside the region the design runs sampled, so 'structural' may only mean 'not reached "
-              "yet'. Rerun with more `--iterations` (each moves the design to the fitted point) before reading the "
-              "verdict.", ""]
+              "yet'. " + ("The Gauss-Newton iterations found no better design nearby (below), so the edge is where "
+                          "the runs, not the linear emulator, put the best fit." if settled else
+                          "Rerun with more `--iterations` (each moves the design towards the fitted point) before "
+                          "reading the verdict."), ""]
+    L += _gauss_newton_lines(gn)
     if r.get("best_effect_fit_p_value") is not None and ga.get("effect"):
         L += [f"Best real effect **{ga['effect']}**: likelihood-ratio p = {r['best_effect_p_value']:.3g} against the "
               f"baseline (Bonferroni-corrected); goodness of fit on the calibration rows with it: chi^2 p = "

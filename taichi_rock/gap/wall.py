@@ -181,13 +181,16 @@ def recall(cache, key) -> dict:
         return {}
 
 
-def remember(cache, key, centres, verify):
-    """Keep the iteration centres (the longest list found: each extends the one before) and
-    the verification points (per "iterations:verify seeds") of a diagnosis with this key;
-    only the up-front price reads them, never the diagnosis itself."""
+def remember(cache, key, centres, verify, stopped=None):
+    """Keep the iteration centres (the longest list found: each extends the one before), the
+    verification points (per "iterations:verify seeds") and, where the Gauss-Newton stopped
+    before its iteration limit, after how many cubes (``stopped``) of a diagnosis with this
+    key; only the up-front price reads them, never the diagnosis itself."""
     from ..io import atomic_write_text
     old = recall(cache, key)
     keep = {"centres": centres if len(centres) >= len(old.get("centres", [])) else old["centres"],
             "verify": {**old.get("verify", {}), **verify}}
+    if (stop := stopped if stopped is not None else old.get("stopped")) is not None:
+        keep["stopped"] = int(stop)
     (cache / MEMO).mkdir(parents=True, exist_ok=True)
     atomic_write_text(cache / MEMO / f"{key}.json", json.dumps(keep))
