@@ -221,6 +221,12 @@ def test_gauss_newton_iteration_recentres_the_emulator_and_counts_its_runs():
     # wide knob bounds, 0.108 with the design bounds; the noise sd of one run is 0.059 here)
     sd = np.array(list(res["noise_floor"]["sim_sd_ln"].values()))
     assert res["emulator_check"]["baseline_rms_ln_error"] < 2.5 * float(np.sqrt(np.mean(sd ** 2)))
+    # the report says where the step went and whether its runs kept it
+    from taichi_rock.gap import report
+    md = report.markdown(res)
+    step = res["gauss_newton"]["iterations"][0]
+    assert f"- iteration 1: to stiffness x{step['centre']['stiffness']:.3g}" in md
+    assert ("kept." if step["kept"] else "not kept.") in md and "Status: " in md
 
 
 def test_signature_of_an_effect_cancels_the_seed_noise():
@@ -501,18 +507,17 @@ def test_added_observables_leave_the_other_rows_noise_unchanged(monkeypatch):
     assert all(new[r["id"]] == r["value"] for r in before)
 
 
-def _curved_problem(iterations):
-    """One knob, two rows, ln y = ln y0 + sinh(3 t) / 3 (slope 1 at the preset, steepening away
-    from it) and lab values at sinh(3 t) / 3 = -1.5: the linear emulator of the preset's
-    hypercube overshoots the optimum t* = asinh(-4.5) / 3 = -0.735 by far."""
+def _curved_problem(iterations, response=lambda t: math.sinh(3 * t) / 3, lab=-1.5):
+    """One knob, two rows, ln y = ln y0 + response(t), lab values at response = ``lab``. The
+    default, sinh(3 t) / 3 (slope 1 at the preset, steepening away from it) at -1.5: the linear
+    emulator of the preset's hypercube overshoots the optimum t* = asinh(-4.5) / 3 = -0.735 by far."""
     knobs = ["tensile"]
-    rows = [{"id": f"r{j}", "observable": "tensile_strength", "value": 10e6 * math.exp(-1.5), "censored": False,
-             "scatter": 0.05 * 10e6 * math.exp(-1.5)} for j in range(2)]
+    rows = [{"id": f"r{j}", "observable": "tensile_strength", "value": 10e6 * math.exp(lab), "censored": False,
+             "scatter": 0.05 * 10e6 * math.exp(lab)} for j in range(2)]
     plan = diagnose.Plan(knobs, [], 2, None, noise_seeds=0, verify_seeds=0, iterations=iterations)
 
     def observe(points):
-        return np.array([[math.log(10e6) + math.sinh(3 * math.log(p["factors"]["tensile"])) / 3] * 2
-                         for p in points])
+        return np.array([[math.log(10e6) + response(math.log(p["factors"]["tensile"]))] * 2 for p in points])
     theta = plan.hypercube(diagnose.HALF_WIDTH)
     Y = observe([{"factors": {"tensile": math.exp(t[0])}} for t in theta])
     a, J, _, sd, _, cov = diagnose.regress(Y, theta, [-1] * len(theta), [], ["tensile_strength"] * 2, cov=True)
@@ -572,3 +577,15 @@ def test_a_step_not_kept_leaves_the_fits_as_before():
         assert a["effect"] == b["effect"]
         assert a["strength"] == pytest.approx(b["strength"], rel=1e-8, abs=1e-10)
         assert a["deviance"] == pytest.approx(b["deviance"], rel=1e-8)
+
+
+def test_gauss_newton_stops_when_no_shorter_step_fits_better():
+    """ln y = ln y0 + 0.3 t - t^2 peaks near the preset (t = 0.15) and the lab lies above it: the
+    preset's hypercube sees a slope of 0.3 and points far out, where every shorter and shorter
+    step fits worse; after three the iterations stop and the emulator is the preset's again."""
+    plan, knobs, em, fit, step, observe = _curved_problem(8, response=lambda t: 0.3 * t - t * t, lab=0.5)
+    found, log, status = diagnose.gauss_newton(plan, knobs, diagnose.HALF_WIDTH, em, fit, step, observe,
+                                               ["tensile_strength"] * 2, progress=lambda m: None)
+    assert status == "no better design" and [e["kept"] for e in log] == [False] * 3 and len(found) == 3
+    assert [e["damping"] for e in log] == [1.0, 0.5, 0.25]
+    assert em.centre[0] == 0.0

@@ -855,7 +855,7 @@ def gauss_newton(plan, knobs, half_width, em, fit, step, observe, obs_names, pro
         else:
             em.restore(kept_state)
             damp *= 0.5
-            if damp < 0.5 ** GN_MAX_HALVINGS:
+            if damp <= 0.5 ** GN_MAX_HALVINGS:
                 status = "no better design"
                 break
         status = "iteration limit"
