@@ -545,8 +545,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     # an earlier diagnosis whose Gauss-Newton stopped early ran fewer cubes than it was allowed
     n_iter = plan.iterations if known.get("stopped") is None else min(plan.iterations, known["stopped"])
     centres = [np.array(c, float) for c in known.get("centres", [])[:n_iter]]
-    vkey = f"{n_iter}:{plan.verify_seeds}"  # (the cubes run decide the verification points)
-    known_verify = known.get("verify", {}).get(vkey) if len(centres) == n_iter else None
+    known_verify = (known.get("verify", {}).get(_verify_key(n_iter, plan.verify_seeds))
+                    if len(centres) == n_iter else None)
     known_pts = [q for it, c in enumerate(centres) for q in _iteration_points(plan, knobs, half_width, c, it)[1]]
     predicted_runs = sim.predict_wall_s([p for _, _, p in pts] + known_pts + list(known_verify or []), all_rows,
                                         extra_points=(n_iter - len(centres)) * plan.lhs_points
@@ -637,7 +637,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     edge = [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]
     if edge and knob_bound == "design":
         progress(f"  note: the baseline's {', '.join(edge)} stop at the edge of the emulator's design; "
-                 + ("the Gauss-Newton found no better design nearby" if gn_status in ("converged", "no better design")
+                 + ("the Gauss-Newton found no better design nearby" if gn_status in GN_STOPPED_EARLY
                     else "more --iterations move the design towards it"))
     if identify:
         progress(f"  what the calibration rows can tell apart: {len(candidates)} candidates x {len(plan.strengths)} "
@@ -668,9 +668,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         for (label, _), v in zip(vp, vv):
             verified.setdefault(label, []).append(np.log([v[i] for i in ids]))
     if cache is not None:
-        stopped = len(found) if gn_status in ("converged", "no better design") else None
+        stopped = len(found) if gn_status in GN_STOPPED_EARLY else None
         wall.remember(cache, memo, found,
-                      {f"{plan.iterations if stopped is None else stopped}:{plan.verify_seeds}":
+                      {_verify_key(plan.iterations if stopped is None else stopped, plan.verify_seeds):
                        [p for _, p in vp] if plan.verify_seeds and chosen is not None else []}, stopped=stopped)
     # scores on the withheld rows: every candidate, once
     wid = [r["id"] for r in withheld.conditions]
@@ -800,6 +800,12 @@ GN_CONVERGED_STEP = 0.25  # a step shorter than this (of the design's half-width
 # new hypercube moves the linear emulator's optimum)
 GN_CONVERGED_DEVIANCE = 1.0
 GN_MAX_HALVINGS = 3  # rejected steps in a row before the iterations stop (no better design nearby)
+GN_STOPPED_EARLY = ("converged", "no better design")  # the statuses of a Gauss-Newton that stopped itself
+
+
+def _verify_key(cubes, verify_seeds) -> str:
+    """The wall memory's key of a diagnosis's verification points: the cubes it ran decide them."""
+    return f"{cubes}:{verify_seeds}"
 
 
 def gauss_newton(plan, knobs, half_width, em, fit, step, observe, obs_names, progress=print):

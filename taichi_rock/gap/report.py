@@ -8,6 +8,7 @@ import pathlib
 from ..io import atomic_write_text
 from . import effects as fx
 from .data import DEFAULT_COV
+from .diagnose import GN_STOPPED_EARLY
 
 
 def fmt(x, d=2):
@@ -34,7 +35,7 @@ def write(out, res: dict) -> None:
 def _knob_text(knobs):
     if not knobs or all(abs(v - 1.0) < 1e-9 for v in knobs.values()):
         return "of the preset"
-    return "of the calibrated baseline, " + ", ".join(f"{k} x{v:.3g}" for k, v in knobs.items())
+    return "of the calibrated baseline, " + _factors_text(knobs)
 
 
 def _factors_text(knobs):
@@ -102,7 +103,8 @@ def _plan_text(plan: dict) -> str:
 
 
 GN_STATUS_TEXT = {
-    "converged": "converged: the next step was shorter than a quarter of the design's half-width in every knob",
+    "converged": "converged: the next step was shorter than a quarter of the design's half-width in every knob, "
+                 "or it promised, or the last kept step gained, less than 1 in deviance",
     "no better design": "stopped: three shorter and shorter steps in a row fitted worse than the kept design",
     "iteration limit": "the iteration limit was reached: more `--iterations` may still move the design",
 }
@@ -164,7 +166,7 @@ def markdown(r: dict, figs=()) -> str:
     gn = r.get("gauss_newton") or {}
     edge = r["baseline"].get("knobs_at_bound")
     if edge and r.get("knob_bound") == "design":
-        settled = gn.get("status") in ("converged", "no better design")
+        settled = gn.get("status") in GN_STOPPED_EARLY
         L += [f"**The calibrated baseline stops at the edge of the emulator's design** for {', '.join(edge)}: the "
               "best fit lies outside the region the design runs sampled, so 'structural' may only mean 'not reached "
               "yet'. " + ("The Gauss-Newton iterations found no better design nearby (below), so the edge is where "
