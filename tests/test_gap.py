@@ -459,6 +459,44 @@ def test_twin_summary_scores_the_known_answer_over_effect_trials_and_controls():
     assert twins.summary([])["truth_calibration_rms"] == {"effects": None, "controls": None}
 
 
+def test_twin_replicates_add_new_synthetic_labs_to_effect_trials_only():
+    """``--replicates 3``: each effect trial twice more on lab seeds seed + 20 and seed + 40, no
+    lab seed or specimen realisation shared with another trial, the first replicate the trial
+    itself; controls and the unlisted cause once."""
+    from taichi_rock.gap import synth, twins
+    from taichi_rock.params import ParameterError
+    one, three = twins.trial_list(1), twins.trial_list(3)
+    assert one == twins.TRIALS and three[:len(one)] == one
+    effect = [t for t in one if twins._kind(t[0]) == "effect"]
+    assert len(three) == len(one) + 2 * len(effect) == 42
+    extra = {t[0]: t for t in three[len(one):]}
+    for name, eff, withhold, seed in effect:
+        assert extra[f"{name}#2"][1:] == (eff, withhold, seed + 20) and extra[f"{name}#3"][3] == seed + 40
+    seeds = [t[3] for t in three]
+    assert len(set(seeds)) == len(seeds)
+    realisations = [synth.specimen_seed(s, j) for s in seeds for j in range(5)]
+    assert len(set(realisations)) == len(realisations)
+    assert [twins.lab_of(n) for n in ("control-0", "platen_friction@0.5", "out_of_plane@1.0#3")] == [1, 1, 3]
+    for bad in (0, 11, 1.5):
+        with pytest.raises(ParameterError, match="--replicates"):
+            twins.trial_list(bad)
+
+
+def test_twin_summary_counts_per_lab_with_the_exact_binomial_interval():
+    """7 of 8 ranked first over two labs: per lab 4 of 4 and 3 of 4; Clopper-Pearson for 7 / 8
+    is [0.4735, 0.9968] (the Beta quantiles B(0.025; 7, 2), B(0.975; 8, 1) = 0.975 ** (1 / 8))."""
+    from taichi_rock.gap import twins
+    rows = [{"trial": f"e{k}" + ("" if k < 4 else "#2"), "kind": "effect", "ranked_first": k != 6,
+             "right_effect_shrinkage": 0.8 if k in (0, 5) else 0.1, "right_effect_withheld_gap": 1.0,
+             "verdict": "explained"} for k in range(8)]
+    s = twins.summary(rows)
+    assert (s["ranked_first"], s["effect_trials"]) == (7, 8)
+    assert s["by_lab"] == {1: {"effect_trials": 4, "ranked_first": 4, "shrink_criterion_met": 1},
+                           2: {"effect_trials": 4, "ranked_first": 3, "shrink_criterion_met": 1}}
+    assert s["ranked_first_ci95"] == pytest.approx([0.4735, 0.975 ** (1 / 8)], abs=1e-4)
+    assert twins.rate_ci(0, 0) is None
+
+
 def test_crack_initiation_stress_is_the_first_failure_of_the_loading_and_recomputed_for_old_runs(tmp_path):
     from taichi_rock.analysis.thresholds import crack_initiation_stress
     from taichi_rock.gap.simulators import DEMSimulator

@@ -60,6 +60,9 @@ def add_parser(sub):
     t.add_argument("--specimens", type=_positive_int("--specimens"), default=twins_specimens(),
                    help="synthetic specimens per condition; the diagnosis sees their mean (default %(default)s)")
     t.add_argument("--strengths", default="0.5,1", help="design strengths of the emulator (comma list in (0, 1])")
+    t.add_argument("--replicates", type=_positive_int("--replicates"), default=1,
+                   help="synthetic labs (lab seeds) per effect trial, 1-10; lab k of trial NAME is NAME#k "
+                        "(default %(default)s)")
     _design_args(t)
     _sim_args(t)
     t.set_defaults(func=cmd_twins)
@@ -319,7 +322,7 @@ def cmd_twins(args):
                   lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                   sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
-                  only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
+                  replicates=args.replicates, only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:
         if close:

@@ -6,7 +6,9 @@ the closed-form stand-in). The withheld rows of each trial are the regime where 
 effect shows most. Criteria (issue #9): the hidden effect ranked first in >= 80 % of the
 effect trials; the withheld gap reduced by >= 70 % and to <= 1.5 x the noise floor with the
 right effect; "no significant gap" in >= 4 of 5 controls; "unexplained" or "ambiguous" when
-the hidden effect is not a candidate.
+the hidden effect is not a candidate. ``--replicates R`` gives each effect trial R synthetic labs
+(lab seeds ``seed + REPLICATE_STRIDE r``), so the share ranked first is measured on R x 12 trials
+with its binomial confidence interval, not read off 12.
 """
 from __future__ import annotations
 
@@ -14,9 +16,8 @@ import json
 import pathlib
 import time
 
-import numpy as np
-
 from ..io import atomic_write_text
+from ..params import ParameterError
 from . import data, synth
 from .diagnose import HALF_WIDTH, Plan, diagnose, rms
 from .report import fmt
@@ -37,15 +38,43 @@ TRIALS = [
 ]
 
 
+REPLICATE_STRIDE = 20  # lab seed of replicate r (0, 1, ...) of a trial: its seed + 20 r
+assert max(t[3] for t in TRIALS) < REPLICATE_STRIDE, "trial seeds must stay below REPLICATE_STRIDE"
+
+
+def trial_list(replicates=1) -> list:
+    """TRIALS with ``replicates`` synthetic labs per effect trial. Replicate r >= 1 of trial NAME
+    is NAME#(r + 1) on lab seed seed + REPLICATE_STRIDE r (its specimens' realisations,
+    ``synth.specimen_seed``, are then new too); controls and the unlisted cause run once. The
+    first replicate of every trial is the trial itself, so a table with more labs keeps the old rows."""
+    if not isinstance(replicates, int) or not 1 <= replicates <= 10:
+        raise ParameterError(f"--replicates {replicates!r}: valid range 1-10 (synthetic labs per effect trial)")
+    out = list(TRIALS)
+    for r in range(1, replicates):
+        out += [(f"{name}#{r + 1}", eff, withhold, seed + REPLICATE_STRIDE * r)
+                for name, eff, withhold, seed in TRIALS if _kind(name) == "effect"]
+    return out
+
+
+def lab_of(name) -> int:
+    """Which synthetic lab (1, 2, ...) a trial name is: NAME#k is lab k, NAME lab 1."""
+    return int(name.rsplit("#", 1)[1]) if "#" in name else 1
+
+
 def _kind(name):
     return "control" if name.startswith("control") else "unlisted" if name.startswith("unlisted") else "effect"
 
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
-        noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, progress=print) -> list:
+        noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
+        progress=print) -> list:
     t0 = time.time()
-    trials = [t for t in TRIALS if only is None or t[0] in only]
+    every = trial_list(replicates)
+    if only is not None and set(only) - {t[0] for t in every}:
+        raise ParameterError(f"--trials: unknown {sorted(set(only) - {t[0] for t in every})}; valid: "
+                             f"{', '.join(t[0] for t in every)}")
+    trials = [t for t in every if only is None or t[0] in only]
     cond_rows = synth.parse_tests(tests)
     # warm the simulator's cache in two big batches (every run side by side): the design of the
     # diagnosis (the same for every trial: it depends on knobs and candidates only) and the synthetic labs
@@ -71,7 +100,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                        identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
-        row = {"trial": name, "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
+        row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
                "verdict": res["verdict"], "top": top, "ranked_first": top == hidden,
                "rank_of_hidden": None if right is None else 1 + [c["effect"] for c in res["ranking"]].index(hidden),
                "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],
@@ -100,7 +129,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         progress(f"{name}: {res['verdict']}, top {top}, withheld gap {g0:.2f} -> "
                  f"{'-' if g1 is None else f'{g1:.2f}'}")
         folder.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_')}.json",
+        atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_').replace('#', '_lab')}.json",
                           json.dumps(res, indent=1, default=str))
     atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0, strengths,
                                                plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd))
@@ -120,14 +149,28 @@ def _rms_of(rows, key):
     return rms(xs) if xs else None
 
 
+def rate_ci(k, n, confidence=0.95):
+    """Clopper-Pearson interval of a share k / n (scipy's exact binomial test); None for n = 0."""
+    if not n:
+        return None
+    from scipy.stats import binomtest
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="exact")
+    return [float(ci.low), float(ci.high)]
+
+
 def summary(results) -> dict:
     eff = [r for r in results if r["kind"] == "effect"]
     ctl = [r for r in results if r["kind"] == "control"]
     unl = [r for r in results if r["kind"] == "unlisted"]
     ok_shrink = [r for r in eff if r["right_effect_shrinkage"] is not None and r["right_effect_shrinkage"] >= 0.7
                  and r["right_effect_withheld_gap"] <= 1.5]
-    return {"effect_trials": len(eff), "ranked_first": sum(r["ranked_first"] for r in eff),
-            "shrink_criterion_met": len(ok_shrink),
+    first = sum(r["ranked_first"] for r in eff)
+    labs = sorted({lab_of(r.get("trial", "")) for r in eff})
+    by_lab = {k: {"effect_trials": sum(lab_of(r.get("trial", "")) == k for r in eff),
+                  "ranked_first": sum(r["ranked_first"] for r in eff if lab_of(r.get("trial", "")) == k),
+                  "shrink_criterion_met": sum(lab_of(r.get("trial", "")) == k for r in ok_shrink)} for k in labs}
+    return {"effect_trials": len(eff), "ranked_first": first, "ranked_first_ci95": rate_ci(first, len(eff)),
+            "by_lab": by_lab, "shrink_criterion_met": len(ok_shrink),
             "shrink_attainable": sum(bool(r.get("shrink_attainable")) for r in eff),
             "shrink_met_where_attainable": sum(bool(r.get("shrink_attainable")) for r in ok_shrink),
             "expected_ranked_first": (sum(r["p_first_emulated"] for r in eff)
@@ -164,6 +207,13 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
                                    f"; attainable (the same fits on {s['identify_draws']} noisy copies of each truth "
                                    "drawn from the emulator, `taichi_rock.gap.identify`): "
                                    f"**{s['expected_ranked_first']:.1f} of {s['effect_trials']}** expected"),
+         *([] if len(s["by_lab"]) < 2 else [
+             f"- over {len(s['by_lab'])} synthetic labs per effect trial (`--replicates`): ranked first "
+             + ", ".join(f"{b['ranked_first']} of {b['effect_trials']} in lab {k}" for k, b in s["by_lab"].items())
+             + f"; the share {100 * s['ranked_first'] / s['effect_trials']:.0f} %, 95 % interval "
+             f"{100 * s['ranked_first_ci95'][0]:.0f}-{100 * s['ranked_first_ci95'][1]:.0f} % (Clopper-Pearson); "
+             "shrinkage criterion met " + ", ".join(f"{b['shrink_criterion_met']} of {b['effect_trials']} in lab {k}"
+                                                   for k, b in s["by_lab"].items())]),
          f"- withheld gap reduced >= 70 % and to <= 1.5 x noise floor by the right effect: "
          f"**{s['shrink_criterion_met']} of {s['effect_trials']}**; attainable at all (the truth itself, emulated "
          f"at the preset knobs with the hidden effect at its strength, has a withheld gap <= 0.3 x before and <= "
