@@ -100,7 +100,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                        identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
-        row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden), "withheld": withhold,
+        row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden),
+               "withheld": withhold,
                "verdict": res["verdict"], "top": top, "ranked_first": top == hidden,
                "rank_of_hidden": None if right is None else 1 + [c["effect"] for c in res["ranking"]].index(hidden),
                "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],
@@ -158,17 +159,26 @@ def rate_ci(k, n, confidence=0.95):
     return [float(ci.low), float(ci.high)]
 
 
+def _shrunk(r) -> bool:
+    """The shrinkage criterion: the right effect cuts the withheld gap by >= 70 % and to <= 1.5."""
+    return (r["right_effect_shrinkage"] is not None and r["right_effect_shrinkage"] >= 0.7
+            and r["right_effect_withheld_gap"] <= 1.5)
+
+
 def summary(results) -> dict:
     eff = [r for r in results if r["kind"] == "effect"]
     ctl = [r for r in results if r["kind"] == "control"]
     unl = [r for r in results if r["kind"] == "unlisted"]
-    ok_shrink = [r for r in eff if r["right_effect_shrinkage"] is not None and r["right_effect_shrinkage"] >= 0.7
-                 and r["right_effect_withheld_gap"] <= 1.5]
+    ok_shrink = [r for r in eff if _shrunk(r)]
     first = sum(r["ranked_first"] for r in eff)
-    labs = sorted({lab_of(r.get("trial", "")) for r in eff})
-    by_lab = {k: {"effect_trials": sum(lab_of(r.get("trial", "")) == k for r in eff),
-                  "ranked_first": sum(r["ranked_first"] for r in eff if lab_of(r.get("trial", "")) == k),
-                  "shrink_criterion_met": sum(lab_of(r.get("trial", "")) == k for r in ok_shrink)} for k in labs}
+    by_lab = {}
+    for r in eff:  # one pass, labs in order
+        b = by_lab.setdefault(lab_of(r.get("trial", "")), {"effect_trials": 0, "ranked_first": 0,
+                                                           "shrink_criterion_met": 0})
+        b["effect_trials"] += 1
+        b["ranked_first"] += bool(r["ranked_first"])
+        b["shrink_criterion_met"] += _shrunk(r)
+    by_lab = dict(sorted(by_lab.items()))
     return {"effect_trials": len(eff), "ranked_first": first, "ranked_first_ci95": rate_ci(first, len(eff)),
             "by_lab": by_lab, "shrink_criterion_met": len(ok_shrink),
             "shrink_attainable": sum(bool(r.get("shrink_attainable")) for r in eff),
