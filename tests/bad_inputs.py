@@ -480,7 +480,7 @@ add(C, "`gap diagnose --knob-bound tight` (argparse)",
 add(C, "`gap diagnose --emulator-sd some` (argparse)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--emulator-sd", "some", "--out", out(t)),
-    r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?ignore'?\)")
+    r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?interpolated'?, '?ignore'?\)")
 add(C, "`gap wall --cache DIR` on a folder without runs",
     lambda t: cli("gap", "wall", "--cache", pathlib.Path(t) / "nowhere"),
     r"error: --cache .*nowhere: no runs folder there \(a gap cache holds runs/\)")

@@ -125,6 +125,33 @@ def test_twin_truth_is_scored_with_the_candidates_and_sits_near_the_noise_floor(
     assert unknown == {"effect": "loading_rate", "strength": 1.0, "in_emulator": False}
 
 
+def test_interpolated_emulator_variance_changes_the_fits_between_design_strengths_only():
+    """``emulator_sd="interpolated"`` on the analytic stand-in, a lab made with platen friction at
+    0.5: the effect's fit, which moves between the design strengths, changes; a point at a design
+    strength (the known answer evaluated at strength 1) scores the same calibration and withheld
+    gaps as with ``include`` (the variances agree there), and so does the baseline (strength 0);
+    the report names the option, and an unknown value names the valid ones."""
+    sim, rows = _rows({"platen_friction": 0.5}, seed=3)
+    few = ["platen_friction", "placebo"]
+    out = {}
+    for mode in ("include", "interpolated"):
+        cal, held = data.split([dict(r) for r in rows], "test=triaxial,s3>=20MPa")
+        out[mode] = diagnose.diagnose(sim, cal, held, candidates=few, truth=("platen_friction", 1.0),
+                                      emulator_sd=mode, progress=lambda m: None)
+        assert out[mode]["emulator_sd"] == mode
+    a, b = out["include"], out["interpolated"]
+    assert b["truth"]["calibration"] == pytest.approx(a["truth"]["calibration"], rel=1e-12)
+    assert b["truth"]["withheld"] == pytest.approx(a["truth"]["withheld"], rel=1e-12)
+    assert b["baseline"]["deviance"] == pytest.approx(a["baseline"]["deviance"], rel=1e-9)
+    fa, fb = ({c["effect"]: c for c in r["ranking"]}["platen_friction"] for r in (a, b))
+    assert 0 < fb["strength"] < 1 and fb["deviance"] != pytest.approx(fa["deviance"], rel=1e-9)
+    from taichi_rock.gap import report
+    assert "`--emulator-sd interpolated`" in report.markdown(b)
+    cal, held = data.split([dict(r) for r in rows], "test=triaxial,s3>=20MPa")
+    with pytest.raises(ParameterError, match="valid: include, interpolated, ignore"):
+        diagnose.diagnose(sim, cal, held, candidates=few, emulator_sd="both", progress=lambda m: None)
+
+
 def test_design_knob_bound_keeps_fits_inside_the_emulator_design():
     """A lab far from the preset (tensile strength x 0.2): with the design bound the baseline stops on the
     hypercube's edge (x/ 1.5) and says so; with the wide bound it goes beyond; a bad value names the option."""
@@ -378,6 +405,32 @@ def test_emulator_variance_is_the_error_of_the_emulated_mean():
     assert np.all(diagnose.Emulator(["p", "q"], a, sd, J, {"fx": [d[("fx", 1.0)]]}, (1.0,)).var([], "fx", 1) == 0)
 
 
+def test_interpolated_emulator_variance_does_not_dip_between_design_strengths():
+    """10 baseline runs, 3 of one effect at 0.5 and 4 at 1, no knobs: the three group means are
+    independent (variances 1/10, 1/3, 1/4 of sd^2). The emulated estimate at 0.75 is the mean of
+    the two effect groups, variance (1/3 + 1/4) / 4: half of either end's. Interpolated, it is
+    (1/3 + 1/4) / 2, the plain one plus w (1 - w)(v_a + v_b); at 0.25 (1/10 + 1/3) / 2 against
+    (1/10 + 1/3) / 4; at the design strengths and for the baseline the two agree."""
+    rng = np.random.default_rng(2)
+    groups = [-1] * 10 + [0] * 3 + [1] * 4
+    Y = rng.normal(size=(17, 2))
+    names = [("fx", 0.5), ("fx", 1.0)]
+    a, J, d, sd, _, cov = diagnose.regress(Y, np.zeros((17, 0)), groups, names, ["p", "q"], cov=True)
+    args = (["p", "q"], a, sd, J, {"fx": [d[n] for n in names]}, (0.5, 1.0))
+    plain = diagnose.Emulator(*args, cov=cov)
+    interp = diagnose.Emulator(*args, cov=cov, interpolate_var=True)
+    v = sd ** 2
+    assert plain.var([], "fx", 0.75) == pytest.approx(v * (1 / 3 + 1 / 4) / 4, rel=1e-9)
+    assert interp.var([], "fx", 0.75) == pytest.approx(v * (1 / 3 + 1 / 4) / 2, rel=1e-9)
+    assert plain.var([], "fx", 0.25) == pytest.approx(v * (1 / 10 + 1 / 3) / 4, rel=1e-9)
+    assert interp.var([], "fx", 0.25) == pytest.approx(v * (1 / 10 + 1 / 3) / 2, rel=1e-9)
+    for e, s in [(None, 0.0), ("fx", 0.5), ("fx", 1.0)]:
+        assert interp.var([], e, s) == pytest.approx(plain.var([], e, s), rel=1e-12)
+    ss = np.linspace(0.5, 1.0, 11)  # no dip: between the design strengths it runs from one end's to the other's
+    vi = np.array([interp.var([], "fx", s) for s in ss])
+    assert np.all(np.diff(vi, axis=0) * np.sign(vi[-1] - vi[0]) >= -1e-15)
+
+
 def test_with_the_emulator_variance_the_known_answer_scores_the_noise_floor():
     """The mean of 3 synthetic specimens against an effect emulated from 3 realisations: with
     the data's sd alone E[z^2] = 2 at the truth (both carry s^2 / 3); with the emulator's
@@ -495,6 +548,22 @@ def test_twin_summary_counts_per_lab_with_the_exact_binomial_interval():
                            2: {"effect_trials": 4, "ranked_first": 3, "shrink_criterion_met": 1}}
     assert s["ranked_first_ci95"] == pytest.approx([0.4735, 0.975 ** (1 / 8)], abs=1e-4)
     assert twins.rate_ci(0, 0) is None
+
+
+def test_twin_summary_gives_the_median_fitted_strength_against_the_hidden_one():
+    """Fitted 0.25 / 0.5, 0.5 / 1.0, 1.0 / 1.0 and 0.3 / 0.5: ratios 0.5, 0.5, 1, 0.6, median 0.55,
+    3 below; emulated 0.5, 0.9, 1.0 (one trial without the Monte Carlo): median 0.9."""
+    from taichi_rock.gap import twins
+    rows = [{"trial": f"e{k}", "kind": "effect", "ranked_first": True, "strength": h, "right_effect_strength": s,
+             "emulated_strength": m, "right_effect_shrinkage": None, "right_effect_withheld_gap": None,
+             "verdict": "explained"}
+            for k, (h, s, m) in enumerate([(0.5, 0.25, 0.25), (1.0, 0.5, 0.9), (1.0, 1.0, 1.0), (0.5, 0.3, None)])]
+    s = twins.summary(rows)["strength_ratio_median"]
+    assert s == {"fitted": pytest.approx(0.55), "emulated": pytest.approx(0.9), "fitted_below": 3}
+    text = twins.table([dict(r, withheld="test=ucs", top="x", rank_of_hidden=1, delta_aic_top=-3.0, gap_before_cal=1.0,
+                             gap_before_withheld=2.0, gap_after_withheld=1.0, chosen="x") for r in rows], "X", "cmd", 1.0)
+    assert "median over the effect trials: **0.55** (3 of 4 below); in the emulator's own world" in text
+    assert "| 0.50 / 0.90 |" in text
 
 
 def test_crack_initiation_stress_is_the_first_failure_of_the_loading_and_recomputed_for_old_runs(tmp_path):

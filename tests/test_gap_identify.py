@@ -93,6 +93,20 @@ def test_the_monte_carlo_ranking_matches_an_independent_computation():
         identify.rank_first_probability(fit, cands, "a", 1.0, draws=0)
 
 
+def test_the_monte_carlo_reports_the_truths_own_fitted_strength():
+    """The truth's effect refitted to its noisy copies: with a signature orthogonal to the knob,
+    s = <y, d> / |d|^2 is normal about the truth (0.5) with sd 1 / |d| in z units (0.31 here),
+    so the median is 0.5 and the quartiles 0.5 -+ 0.674 x 0.31 (3 standard errors of 400 draws)."""
+    d = 3 * ORTHO
+    fit = _fitter({"a": d, "b": 0.6 * OTHER})
+    mc = identify.rank_first_probability(fit, ["a", "b"], "a", 0.5, draws=400, seed=5)
+    sd = 1 / math.sqrt(float(np.sum(np.square(d / SD))))
+    got = mc["strength_fitted"]
+    assert got["median"] == pytest.approx(0.5, abs=3 * 1.2533 * sd / 20)
+    for q, sign in zip(got["quartiles"], (-1, 1)):
+        assert q == pytest.approx(0.5 + sign * 0.6745 * sd, abs=3 * 1.36 * sd / 20)
+
+
 def test_the_diagnosis_reports_what_its_calibration_rows_can_tell_apart(tmp_path):
     """On the analytic stand-in: platen friction at strength 1 is detectable on the calibration
     rows (UCS, Brazilian, K_Ic, 10 MPa triaxial) with lambda > 50; the placebo, whose emulated

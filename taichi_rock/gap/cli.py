@@ -80,6 +80,7 @@ def twins_specimens():
 
 
 def _design_args(p):
+    from .diagnose import EMULATOR_SD
     p.add_argument("--lhs-points", type=_positive_int("--lhs-points"), default=None,
                    help="knob settings of the Latin hypercube (default 4 x knobs + 4)")
     p.add_argument("--effect-seeds", type=_positive_int("--effect-seeds"), default=3,
@@ -87,9 +88,10 @@ def _design_args(p):
     p.add_argument("--knob-bound", choices=("design", "wide"), default="design",
                    help="fits stay inside the emulator's design hypercube (design, default) or range over x/ 12 "
                         "around the preset (wide, the behaviour before session 16)")
-    p.add_argument("--emulator-sd", choices=("include", "ignore"), default="include",
-                   help="add the emulator's own uncertainty to every standardised residual (include, default) or "
-                        "standardise by the data's sd alone (ignore, the behaviour before session 17)")
+    p.add_argument("--emulator-sd", choices=EMULATOR_SD, default="include",
+                   help="add the emulator's own uncertainty to every standardised residual (include, default), the "
+                        "same with its variance interpolated linearly between the design strengths (interpolated), "
+                        "or standardise by the data's sd alone (ignore, the behaviour before session 17)")
     p.add_argument("--noise-pool", choices=("observable", "test"), default="observable",
                    help="pool the simulated realisation sd over the rows of one observable (default) or of one "
                         "observable within one test (UCS and triaxial apart)")

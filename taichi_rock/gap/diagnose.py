@@ -31,7 +31,10 @@ for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
   under z's root, and the fits minimise the deviance chi^2 + sum ln(sd_total,i^2 / sd_i^2), so
   that a fit cannot lower z by moving where the emulator is less certain. Without it the
   known answer of a twin experiment scored a gap near sqrt(2) (session 16: RMS 1.35 over the
-  12 effect trials) where a perfect diagnosis should score 1.
+  12 effect trials) where a perfect diagnosis should score 1. Between two design strengths
+  the variance of the interpolated D_e(s) dips (to half midway), and the normalising term
+  draws the fits to the dips; ``emulator_sd="interpolated"`` interpolates the variance itself
+  instead, which adds the interpolation's own error and removes the dips (``Emulator.var``).
 * **Score**: AIC = deviance_min + 2 k (k = knobs + 1 per effect) on the calibration rows, and
   leave-one-out cross-validation (mean z^2 of each calibration row predicted by a fit
   without it) beside it. Ranking by AIC.
@@ -251,8 +254,10 @@ class Emulator:
     fits may take far outside the design) add no slope uncertainty: their extrapolation is
     trusted, as the fits' bounds already trust it."""
 
-    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None, group_sd=None):
+    def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None, group_sd=None,
+                 interpolate_var=False):
         self.ids, self.ybar, self.sd_sim, self.J = list(ids), ybar, sd_sim, J
+        self.interpolate_var = bool(interpolate_var)  # ``var``: between design strengths, see there
         self.group_sd = group_sd  # {(effect, strength): sd per row} or None: one sd for every model
         self.deltas, self.strengths = deltas, (0.0, *strengths)
         self.centre = np.zeros(J.shape[1])  # log knob factors where J was taken (moved by recentre)
@@ -313,9 +318,29 @@ class Emulator:
         return np.sqrt(var)
 
     def var(self, theta, effect=None, s=0.0):
-        """Variance of the emulated ln y per row (zeros without ``cov``)."""
+        """Variance of the emulated ln y per row (zeros without ``cov``).
+
+        Plain, it is the variance of the interpolated estimate D_e(s) = sum w_j D_j: with two
+        independent design estimates it dips between them (w^2 + (1 - w)^2: half midway, a
+        quarter at half the first design strength), and a fit whose likelihood carries it is
+        drawn to those dips (session 34: in the emulator's own world the fits of truths at 0.5
+        and 1 came out at a median 0.69 and 0.79). With ``interpolate_var`` the variance is
+        interpolated linearly between its values at the neighbouring design strengths
+        (strength 0: the baseline's), so it does not dip: the plain one plus the interpolation's
+        own error, w (1 - w)(v_a + v_b) for independent estimates, as for a Brownian bridge
+        pinned by the two. At a design strength the two agree."""
         if self.cov is None:
             return np.zeros(len(self.ids))
+        if self.interpolate_var and effect is not None and s > 0:
+            st = self.strengths
+            s_ = min(float(s), st[-1])
+            j = min(int(np.searchsorted(st, s_, side="right")) - 1, len(st) - 2)
+            t = (s_ - st[j]) / (st[j + 1] - st[j])
+            return (1.0 - t) * self._var_at(theta, effect, st[j]) + t * self._var_at(theta, effect, st[j + 1])
+        return self._var_at(theta, effect, s)
+
+    def _var_at(self, theta, effect, s):
+        """sd^2 x^T (X^T X)^-1 x at (theta, effect, s): the variance of the emulated estimate."""
         dt = np.where(self.exact, 0.0, np.asarray(theta, float) - self.centre)
         x = np.concatenate([[1.0], dt, self.weights(effect, s)])
         return np.square(self.sd_at(effect, s)) * np.einsum("i,rij,j->r", x, self.cov, x)
@@ -458,6 +483,7 @@ class Fitter:
         return float(np.mean(errs))
 
 
+EMULATOR_SD = ("include", "interpolated", "ignore")  # ``diagnose(emulator_sd=...)``, the CLI's --emulator-sd
 HALF_WIDTH = 0.4  # of the knob hypercube in ln factor: x/ 1.5 around the preset
 TRUST_SCALE = 1.0  # knob_bound "design": fits within TRUST_SCALE x the hypercube's half-width of its centre
 # knobs whose effect on ln y is exactly linear, so the emulator extrapolates them exactly: the
@@ -485,7 +511,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
 
     ``emulator_sd``: "include" (default) adds the emulator's own variance (``Emulator.var``) to
     every z's denominator, with the likelihood's normalising term in the fits and the scores;
-    "ignore" standardises by the data's sd alone (the behaviour up to session 16).
+    "interpolated" the same with that variance interpolated linearly in s between the design
+    strengths (``Emulator.var``: no dip between them for the fits to be drawn to); "ignore"
+    standardises by the data's sd alone (the behaviour up to session 16).
 
     ``noise_pool``: the realisation sd of the regression is pooled over the rows of one
     observable ("observable", default) or of one observable within one test ("test": the UCS
@@ -509,8 +537,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     the emulator were the world."""
     if knob_bound not in ("design", "wide"):
         raise ParameterError(f"--knob-bound {knob_bound!r}: valid: design, wide")
-    if emulator_sd not in ("include", "ignore"):
-        raise ParameterError(f"--emulator-sd {emulator_sd!r}: valid: include, ignore")
+    if emulator_sd not in EMULATOR_SD:
+        raise ParameterError(f"--emulator-sd {emulator_sd!r}: valid: {', '.join(EMULATOR_SD)}")
     if noise_pool not in ("observable", "test"):
         raise ParameterError(f"--noise-pool {noise_pool!r}: valid: observable, test")
     if sim_sd not in ("pooled", "per-effect"):
@@ -518,7 +546,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     if not (isinstance(identify_draws, int) and 0 <= identify_draws <= 10000):
         raise ParameterError(f"--identify-draws {identify_draws}: valid range 0-10000 (noisy copies in the "
                              "Monte Carlo of the ranking; each refits every candidate)")
-    use_em_sd = emulator_sd == "include"
+    use_em_sd = emulator_sd != "ignore"
     identify = bool(identify or identify_draws)  # the Monte Carlo needs the table's fits anyway
     t0 = time.time()
     candidates = list(candidates or fx.candidates())
@@ -579,7 +607,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     ybar, J, d, sd_sim, reg_dof, cov, gsd = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs],
-                  group_sd=gsd if sim_sd == "per-effect" else None)
+                  group_sd=gsd if sim_sd == "per-effect" else None, interpolate_var=emulator_sd == "interpolated")
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
     trust = (np.array([np.inf if k in LINEAR_KNOBS else TRUST_SCALE * half_width * KNOB_SPAN.get(k, 1.0)
                        for k in knobs]) if knob_bound == "design" else None)

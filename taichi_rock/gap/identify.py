@@ -96,16 +96,22 @@ def rank_first_probability(fit, candidates, effect, s, draws, seed=0, theta=None
     th = _knobs(fit, theta)
     y0 = _truth_ln(fit, effect, s, th)
     sd = fit.sd_total(th, effect, s)
-    tops = {}
+    tops, own = {}, []
     for _ in range(draws):
         f = _with_lab(fit, y0 + sd * rng.standard_normal(len(y0)))
-        dev = {c: f.fit(c)[3] for c in candidates}
+        fits = {c: f.fit(c) for c in candidates}
+        dev = {c: r[3] for c, r in fits.items()}
+        if effect in fits:
+            own.append(fits[effect][1])
         best = min(dev.values())
         tied = [c for c, d in dev.items() if d <= best + TIE]
         for c in tied:  # candidates that all fell back to strength 0 are the same model: shared credit
             tops[c] = tops.get(c, 0.0) + 1.0 / len(tied)
     return {"effect": effect, "strength": float(s), "draws": int(draws), "seed": int(seed),
             "p_first": tops.get(effect, 0.0) / draws,
+            # the truth's own effect fitted to its noisy copies: the fit's bias in the emulator's world
+            "strength_fitted": None if not own else {"median": float(np.median(own)),
+                                                     "quartiles": [float(q) for q in np.quantile(own, [0.25, 0.75])]},
             "top_counts": {c: round(v, 3) for c, v in sorted(tops.items(), key=lambda kv: -kv[1])}}
 
 

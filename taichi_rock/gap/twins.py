@@ -16,6 +16,8 @@ import json
 import pathlib
 import time
 
+import numpy as np
+
 from ..io import atomic_write_text
 from ..params import ParameterError
 from . import data, synth
@@ -107,6 +109,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],
                "gap_after_withheld": res["gap_after"]["withheld"], "chosen": res["gap_after"]["effect"],
                "right_effect_withheld_gap": None if right is None else right["withheld_gap"],
+               "right_effect_strength": None if right is None else right["strength"],
                "delta_aic_top": res["ranking"][0]["delta_aic_vs_baseline"], "p_baseline": res["baseline"]["p_value"]}
         g0, g1 = row["gap_before_withheld"], row["right_effect_withheld_gap"]
         row["right_effect_shrinkage"] = None if g1 is None or not g0 else 1 - g1 / g0
@@ -126,6 +129,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         mc = ident.get("rank_first") if row["kind"] == "effect" else None
         row["p_first_emulated"] = None if mc is None else mc["p_first"]
         row["identify_draws"] = None if mc is None else mc["draws"]
+        row["emulated_strength"] = None if mc is None else (mc.get("strength_fitted") or {}).get("median")
         results.append(row)
         progress(f"{name}: {res['verdict']}, top {top}, withheld gap {g0:.2f} -> "
                  f"{'-' if g1 is None else f'{g1:.2f}'}")
@@ -165,6 +169,12 @@ def _shrunk(r) -> bool:
             and r["right_effect_withheld_gap"] <= 1.5)
 
 
+def _median_ratio(rows, key):
+    """Median over the effect trials of a fitted strength / the hidden one (None if none has it)."""
+    xs = [r[key] / r["strength"] for r in rows if r.get(key) is not None and r.get("strength")]
+    return float(np.median(xs)) if xs else None
+
+
 def summary(results) -> dict:
     eff = [r for r in results if r["kind"] == "effect"]
     ctl = [r for r in results if r["kind"] == "control"]
@@ -186,6 +196,10 @@ def summary(results) -> dict:
             "expected_ranked_first": (sum(r["p_first_emulated"] for r in eff)
                                       if eff and all(r.get("p_first_emulated") is not None for r in eff) else None),
             "identify_draws": next((r["identify_draws"] for r in eff if r.get("identify_draws")), None),
+            "strength_ratio_median": {"fitted": _median_ratio(eff, "right_effect_strength"),
+                                      "emulated": _median_ratio(eff, "emulated_strength"),
+                                      "fitted_below": sum(r["right_effect_strength"] < r["strength"] for r in eff
+                                                          if r.get("right_effect_strength") is not None)},
             "truth_calibration_rms": {"effects": _rms_of(eff, "truth_calibration_gap"),
                                       "controls": _rms_of(ctl, "truth_calibration_gap")},
             "controls": len(ctl), "controls_no_gap": sum(r["verdict"] == "no significant gap" for r in ctl),
@@ -229,6 +243,12 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"at the preset knobs with the hidden effect at its strength, has a withheld gap <= 0.3 x before and <= "
          f"1.5): **{s['shrink_attainable']} of {s['effect_trials']}**, met in {s['shrink_met_where_attainable']} "
          "of those",
+         *([] if s["strength_ratio_median"]["fitted"] is None else [
+             f"- the right effect's fitted strength / the hidden one, median over the effect trials: "
+             f"**{s['strength_ratio_median']['fitted']:.2f}** ({s['strength_ratio_median']['fitted_below']} of "
+             f"{s['effect_trials']} below)" + ("" if s["strength_ratio_median"]["emulated"] is None else
+                                              "; in the emulator's own world (the median fit to the noisy copies of "
+                                              f"each truth): {s['strength_ratio_median']['emulated']:.2f}")]),
          f"- controls (no hidden effect) with verdict 'no significant gap': **{s['controls_no_gap']} of {s['controls']}** "
          "(criterion >= 4 of 5)",
          f"- hidden effect not in the candidate list, verdict not a confident wrong 'explained': "
@@ -243,8 +263,9 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          "",
          "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
          "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld | "
-         "separable: P(beats baseline) / closest rival (P(beats it)) | P(first), emulated |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "separable: P(beats baseline) / closest rival (P(beats it)) | P(first), emulated | "
+         "right effect's strength: fitted / emulated |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     f = fmt
 
     def pct(x):
@@ -254,11 +275,13 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
                  f"{r['delta_aic_top']:+.1f} | {f(r['gap_before_cal'])} | {f(r['gap_before_withheld'])} | "
                  f"{f(r['gap_after_withheld'])} ({r['chosen']}) | {f(r['right_effect_withheld_gap'])} | "
                  f"{pct(r['right_effect_shrinkage'])} | {f(r.get('truth_calibration_gap'))} / "
-                 f"{f(r.get('truth_withheld_gap'))} | {_sep(r.get('separability'))} | {f(r.get('p_first_emulated'))} |")
+                 f"{f(r.get('truth_withheld_gap'))} | {_sep(r.get('separability'))} | {f(r.get('p_first_emulated'))} | "
+                 f"{f(r.get('right_effect_strength'))} / {f(r.get('emulated_strength'))} |")
     if any(r.get("separability") for r in results):
         L += ["", "Separable: for the hidden effect at its strength as the truth, noise-free data fitted by the "
               "recalibrated baseline and by every other candidate on the trial's calibration rows; P = the chance "
               "that the truth's deviance is the smaller, Phi(lambda / (2 sqrt(chi2))) (`taichi_rock.gap.identify`). "
               "P(first), emulated: the share of noisy copies of the truth in which the diagnosis's own fits rank "
-              "the hidden effect first."]
+              "the hidden effect first. Right effect's strength: its fit to the trial's lab data / the median of "
+              "its fits to those noisy copies (a fit without bias in its own world gives the hidden strength)."]
     return "\n".join(L) + "\n"
