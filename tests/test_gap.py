@@ -560,9 +560,14 @@ def test_twin_summary_gives_the_median_fitted_strength_against_the_hidden_one():
             for k, (h, s, m) in enumerate([(0.5, 0.25, 0.25), (1.0, 0.5, 0.9), (1.0, 1.0, 1.0), (0.5, 0.3, None)])]
     s = twins.summary(rows)["strength_ratio_median"]
     assert s == {"fitted": pytest.approx(0.55), "emulated": pytest.approx(0.9), "fitted_below": 3}
+    by = twins.summary(rows)["strength_median_by_hidden"]  # per hidden strength: 0.5 -> 0.25, 0.3; 1 -> 0.5, 1
+    assert by == {"fitted": {0.5: pytest.approx(0.275), 1.0: pytest.approx(0.75)},
+                  "emulated": {0.5: pytest.approx(0.25), 1.0: pytest.approx(0.95)}}
     text = twins.table([dict(r, withheld="test=ucs", top="x", rank_of_hidden=1, delta_aic_top=-3.0, gap_before_cal=1.0,
                              gap_before_withheld=2.0, gap_after_withheld=1.0, chosen="x") for r in rows], "X", "cmd", 1.0)
-    assert "median over the effect trials: **0.55** (3 of 4 below); in the emulator's own world" in text
+    assert ("median over the effect trials: **0.55** (3 of 4 below); median fitted strength at hidden 0.5: "
+            "**0.28** (in the emulator's own world, fitted to the noisy copies of each truth: 0.25), at hidden 1: "
+            "**0.75** (in the emulator's own world") in text
     assert "| 0.50 / 0.90 |" in text
 
 

@@ -175,6 +175,18 @@ def _median_ratio(rows, key):
     return float(np.median(xs)) if xs else None
 
 
+def _median_by_strength(rows, key):
+    """{hidden strength: median of a fitted strength} over the effect trials that have it. (Per
+    strength: a fit drawn to the middle of the range overshoots at 0.5 and undershoots at 1, which
+    a median of ratios over both would hide.)"""
+    out = {}
+    for h in sorted({r["strength"] for r in rows if r.get("strength")}):
+        xs = [r[key] for r in rows if r.get("strength") == h and r.get(key) is not None]
+        if xs:
+            out[h] = float(np.median(xs))
+    return out
+
+
 def summary(results) -> dict:
     eff = [r for r in results if r["kind"] == "effect"]
     ctl = [r for r in results if r["kind"] == "control"]
@@ -200,6 +212,8 @@ def summary(results) -> dict:
                                       "emulated": _median_ratio(eff, "emulated_strength"),
                                       "fitted_below": sum(r["right_effect_strength"] < r["strength"] for r in eff
                                                           if r.get("right_effect_strength") is not None)},
+            "strength_median_by_hidden": {"fitted": _median_by_strength(eff, "right_effect_strength"),
+                                          "emulated": _median_by_strength(eff, "emulated_strength")},
             "truth_calibration_rms": {"effects": _rms_of(eff, "truth_calibration_gap"),
                                       "controls": _rms_of(ctl, "truth_calibration_gap")},
             "controls": len(ctl), "controls_no_gap": sum(r["verdict"] == "no significant gap" for r in ctl),
@@ -246,9 +260,12 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          *([] if s["strength_ratio_median"]["fitted"] is None else [
              f"- the right effect's fitted strength / the hidden one, median over the effect trials: "
              f"**{s['strength_ratio_median']['fitted']:.2f}** ({s['strength_ratio_median']['fitted_below']} of "
-             f"{s['effect_trials']} below)" + ("" if s["strength_ratio_median"]["emulated"] is None else
-                                              "; in the emulator's own world (the median fit to the noisy copies of "
-                                              f"each truth): {s['strength_ratio_median']['emulated']:.2f}")]),
+             f"{s['effect_trials']} below); median fitted strength "
+             + ", ".join(f"at hidden {h:g}: **{v:.2f}**" + (
+                 "" if h not in s["strength_median_by_hidden"]["emulated"] else
+                 f" (in the emulator's own world, fitted to the noisy copies of each truth: "
+                 f"{s['strength_median_by_hidden']['emulated'][h]:.2f})")
+                 for h, v in s["strength_median_by_hidden"]["fitted"].items())]),
          f"- controls (no hidden effect) with verdict 'no significant gap': **{s['controls_no_gap']} of {s['controls']}** "
          "(criterion >= 4 of 5)",
          f"- hidden effect not in the candidate list, verdict not a confident wrong 'explained': "
