@@ -149,6 +149,14 @@ def _run_log_lines(r: dict) -> list:
     return L
 
 
+# how the "Which effect" section's deviance treats the emulator's variance, per --emulator-sd
+EMULATOR_SD_TEXT = {
+    "include": ", as every z here does",
+    "interpolated": ", as every z here does (its variance interpolated linearly between the emulator's design "
+                    "strengths, `--emulator-sd interpolated`)",
+    "ignore": ": here left out, `--emulator-sd ignore`, so deviance = chi^2"}
+
+
 def markdown(r: dict, figs=()) -> str:
     ga, gb = r["gap_after"], r["gap_before"]
     L = [f"# Sim-to-real gap diagnosis: {r.get('rock', '')}", "",
@@ -196,10 +204,7 @@ def markdown(r: dict, figs=()) -> str:
     L += ["## Which effect", "",
           "Every candidate refitted with the knobs on the calibration rows only. Score: AIC = deviance + 2k (lower "
           "is better; deviance = chi^2 + sum ln(sd_total^2 / sd^2), where sd_total adds the emulator's own variance "
-          "to the data's sd" + (": here left out, `--emulator-sd ignore`, so deviance = chi^2"
-                                if r.get("emulator_sd", "include") == "ignore" else ", as every z here does"
-                                + (" (its variance interpolated linearly between the emulator's design strengths, "
-                                   "`--emulator-sd interpolated`)" if r.get("emulator_sd") == "interpolated" else "")) +
+          "to the data's sd" + EMULATOR_SD_TEXT[r.get("emulator_sd", "include")] +
           "); CV: mean z^2 of leave-one-out predictions of the calibration rows. Withheld gap: the refitted "
           "candidate on the withheld rows (emulated), for every candidate, not only the winner.", "",
           "| rank | effect | Delta AIC vs baseline | chi^2 | deviance | CV | strength | withheld gap |",

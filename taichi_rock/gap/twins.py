@@ -221,6 +221,21 @@ def summary(results) -> dict:
                                                                 for r in unl)}
 
 
+def _strength_lines(s) -> list:
+    """The summary's line on the right effect's fitted strength (none without fitted strengths)."""
+    ratio, by = s["strength_ratio_median"], s["strength_median_by_hidden"]
+    if ratio["fitted"] is None:
+        return []
+    emulated = by["emulated"]
+    per = ", ".join(f"at hidden {h:g}: **{v:.2f}**" + (
+        "" if h not in emulated else
+        f" (in the emulator's own world, fitted to the noisy copies of each truth: {emulated[h]:.2f})")
+        for h, v in by["fitted"].items())
+    return [f"- the right effect's fitted strength / the hidden one, median over the effect trials: "
+            f"**{ratio['fitted']:.2f}** ({ratio['fitted_below']} of {s['effect_trials']} below); median fitted "
+            f"strength {per}"]
+
+
 def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, specimens=1, emulator_sd=None,
           rows=None, noise_pool="observable", sim_sd="pooled") -> str:
     s = summary(results)
@@ -257,15 +272,7 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"at the preset knobs with the hidden effect at its strength, has a withheld gap <= 0.3 x before and <= "
          f"1.5): **{s['shrink_attainable']} of {s['effect_trials']}**, met in {s['shrink_met_where_attainable']} "
          "of those",
-         *([] if s["strength_ratio_median"]["fitted"] is None else [
-             f"- the right effect's fitted strength / the hidden one, median over the effect trials: "
-             f"**{s['strength_ratio_median']['fitted']:.2f}** ({s['strength_ratio_median']['fitted_below']} of "
-             f"{s['effect_trials']} below); median fitted strength "
-             + ", ".join(f"at hidden {h:g}: **{v:.2f}**" + (
-                 "" if h not in s["strength_median_by_hidden"]["emulated"] else
-                 f" (in the emulator's own world, fitted to the noisy copies of each truth: "
-                 f"{s['strength_median_by_hidden']['emulated'][h]:.2f})")
-                 for h, v in s["strength_median_by_hidden"]["fitted"].items())]),
+         *_strength_lines(s),
          f"- controls (no hidden effect) with verdict 'no significant gap': **{s['controls_no_gap']} of {s['controls']}** "
          "(criterion >= 4 of 5)",
          f"- hidden effect not in the candidate list, verdict not a confident wrong 'explained': "

@@ -7,7 +7,6 @@ import sys
 
 import numpy as np
 
-import _trials
 from _trials import diagnosed, effect_trials, simulator
 from taichi_rock.gap import diagnose as dg
 from taichi_rock.gap.data import specimens
@@ -21,8 +20,7 @@ def _lab_as_geometric_mean(self, em, rows, sd_lab, *a, **k):
     self.lab = self.lab - (1 - 1 / n) * (np.square(sd_lab) + np.square(em.sd_sim[self.sel])) / 2
 
 
-dg.Fitter.__init__ = _lab_as_geometric_mean
-assert _trials  # (its Fitter capture runs inside the shift above)
+dg.Fitter.__init__ = _lab_as_geometric_mean  # wraps _trials' capture, so the captured Fitter is shifted
 
 
 def main():
