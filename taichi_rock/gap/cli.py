@@ -85,6 +85,10 @@ def _design_args(p):
                    help="knob settings of the Latin hypercube (default 4 x knobs + 4)")
     p.add_argument("--effect-seeds", type=_positive_int("--effect-seeds"), default=3,
                    help="realisations per candidate and strength (default 3)")
+    p.add_argument("--effect-seed-start", type=int, default=0,
+                   help="first realisation (seed) of the candidates' design runs (default 0: seeds 0, 1, ..., the "
+                        "first of them shared with the baseline's noise seeds); a higher start draws the "
+                        "candidates' realisations anew")
     p.add_argument("--knob-bound", choices=("design", "wide"), default="design",
                    help="fits stay inside the emulator's design hypercube (design, default) or range over x/ 12 "
                         "around the preset (wide, the behaviour before session 16)")
@@ -298,7 +302,7 @@ def cmd_diagnose(args):
         res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                        iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
-                       knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
+                       effect_seed_start=args.effect_seed_start, knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                        sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
@@ -321,7 +325,8 @@ def cmd_twins(args):
     sim, close = make_simulator(args, "kirchberg")
     try:
         twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
-                  lhs_points=args.lhs_points, effect_seeds=args.effect_seeds, specimens=args.specimens,
+                  lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
+                  effect_seed_start=args.effect_seed_start, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                   sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                   replicates=args.replicates, only=[t.strip() for t in args.trials.split(",")] if args.trials else None,

@@ -105,19 +105,23 @@ class Plan:
     Gauss-Newton iteration, a new hypercube of ``lhs_points`` around the fitted baseline."""
 
     def __init__(self, knobs, candidates, n_conditions, budget, noise_seeds=3, strengths=(0.5, 1.0), verify_seeds=2,
-                 iterations=0, lhs_points=None, effect_seeds=3):
+                 iterations=0, lhs_points=None, effect_seeds=3, effect_seed_start=0):
         self.knobs, self.candidates = list(knobs), list(candidates)
         self.iterations = int(iterations)
         self.noise_seeds, self.strengths, self.verify_seeds = int(noise_seeds), tuple(strengths), int(verify_seeds)
         k = len(self.knobs)
         self.lhs_points = int(lhs_points if lhs_points is not None else (4 * k + 4 if k else 0))
-        self.effect_seeds = int(effect_seeds)
+        self.effect_seeds, self.effect_seed_start = int(effect_seeds), int(effect_seed_start)
         if not 0 <= self.lhs_points <= 100:
             raise ParameterError(f"--lhs-points {self.lhs_points}: valid range 0-100 (the realisations of one "
                                  "hypercube must not reach the next one's)")
         if not 1 <= self.effect_seeds <= 100:
             raise ParameterError(f"--effect-seeds {self.effect_seeds}: valid range 1-100 (the effect realisations "
                                  "must not reach the hypercube's)")
+        if not 0 <= self.effect_seed_start <= 100 - self.effect_seeds:
+            raise ParameterError(f"--effect-seed-start {self.effect_seed_start}: valid range 0-"
+                                 f"{100 - self.effect_seeds} with {self.effect_seeds} effect seeds (the effect "
+                                 "realisations must stay below the hypercube's, which start at 100)")
         per = max(n_conditions, 1)
 
         def runs():
@@ -170,16 +174,23 @@ class Plan:
             pts.append(("knob", tuple(th), point(factors=_factors(self.knobs, th), seed=self.lhs_seed(0, i))))
         for e in self.candidates:
             for s in self.strengths:
-                for r in range(self.effect_seeds):
+                for r in self.effect_seed_range():
                     pts.append(("effect", (e, s), point(effects={e: s}, seed=r)))
         return pts
+
+    def effect_seed_range(self):
+        """The realisations of every candidate at every design strength: ``effect_seed_start``,
+        ... (default 0, 1, ...: the first ones are the baseline's noise seeds too)."""
+        return range(self.effect_seed_start, self.effect_seed_start + self.effect_seeds)
 
     def as_dict(self):
         return {"knobs": self.knobs, "candidates": self.candidates, "noise_seeds": self.noise_seeds,
                 "lhs_points": self.lhs_points, "effect_seeds": self.effect_seeds,
                 "strengths": list(self.strengths), "verify_seeds": self.verify_seeds, "iterations": self.iterations,
                 "runs": self.runs,
-                "fits_budget": self.fits}
+                "fits_budget": self.fits,
+                # only where it is set, so that the cache's remembered plans of the default design still match
+                **({"effect_seed_start": self.effect_seed_start} if self.effect_seed_start else {})}
 
 
 def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False):
@@ -493,7 +504,7 @@ LINEAR_KNOBS = {"creep_rate"}
 
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
-             truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", sim_sd="pooled",
+             effect_seed_start=0, truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", sim_sd="pooled",
              identify=False, identify_draws=0, progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
@@ -559,7 +570,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     n_cond = len({(r["test"], r.get("s3_pa"), r.get("load_ratio"), r.get("theta_deg"), r["observable"] == "K_IIc")
                   for r in all_rows})
     plan = Plan(knobs, candidates, n_cond, budget, noise_seeds, strengths, verify_seeds, iterations, lhs_points,
-                effect_seeds)
+                effect_seeds, effect_seed_start)
     pts = plan.design_points(half_width)
     # the points found after fits (iteration cubes, verification) are priced exactly where an
     # earlier diagnosis of the same rows and design found them, else as the preset's runs

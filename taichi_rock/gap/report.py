@@ -93,12 +93,18 @@ def _emulator_check_text(check: dict) -> str:
     return ", ".join(f"{names.get(k, k)} {v:.2f}" for k, v in check.items())
 
 
+def effect_seed_text(plan: dict) -> str:
+    """' (seeds a-b)' where the candidates' realisations do not start at seed 0, else ''."""
+    start = plan.get("effect_seed_start", 0)
+    return f" (seeds {start}-{start + plan['effect_seeds'] - 1})" if start else ""
+
+
 def _plan_text(plan: dict) -> str:
     strengths = ", ".join(f"{s:g}" for s in plan["strengths"])
     return (f"Plan: {plan['runs']} runs{'' if plan['fits_budget'] else ' (over the budget)'}. Knobs "
             f"{', '.join(plan['knobs'])}; {plan['noise_seeds']} realisations at the preset, a Latin hypercube of "
             f"{plan['lhs_points']} knob settings, every candidate at strength(s) {strengths} on {plan['effect_seeds']} "
-            f"realisations, {plan['iterations']} Gauss-Newton iteration(s) of {plan['lhs_points']} settings each, "
+            f"realisations{effect_seed_text(plan)}, {plan['iterations']} Gauss-Newton iteration(s) of {plan['lhs_points']} settings each, "
             f"{plan['verify_seeds']} verification seed(s); one run per test and condition of each.")
 
 

@@ -22,7 +22,7 @@ from ..io import atomic_write_text
 from ..params import ParameterError
 from . import data, synth
 from .diagnose import HALF_WIDTH, Plan, diagnose, rms
-from .report import fmt
+from .report import effect_seed_text, fmt
 
 HIGH_S3 = "test=triaxial,s3>=20MPa"
 SPECIMENS = 3  # synthetic specimens per condition, as a lab campaign tests three or more
@@ -68,7 +68,7 @@ def _kind(name):
 
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
-        lhs_points=None, effect_seeds=3, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
+        lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
         noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
         progress=print) -> list:
     t0 = time.time()
@@ -82,7 +82,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     # diagnosis (the same for every trial: it depends on knobs and candidates only) and the synthetic labs
     from . import effects as fx
     plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
-                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds)
+                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds, effect_seed_start=effect_seed_start)
     sim.observe([p for _, _, p in plan.design_points(HALF_WIDTH)], cond_rows, allow_failed=True)
     from .simulators import point
     sim.observe([point(effects=e, seed=synth.specimen_seed(s, j)) for _, e, _, s in trials for j in range(specimens)],
@@ -97,7 +97,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         cal, held = data.split([dict(r) for r in rows], withhold)
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
-                       effect_seeds=effect_seeds, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
+                       effect_seeds=effect_seeds, effect_seed_start=effect_seed_start, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
                        emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify,
                        identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
@@ -253,8 +253,8 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"({len(rows)} rows; {observed}); `gap diagnose` is not told the effect. Gap = RMS of standardised residuals (noise floor 1.0). "
          f"Emulator design strengths: {', '.join(map(str, strengths))} (linear in between)"
          + (f"; the emulator is a regression over {plan['noise_seeds']} baseline realisations, a Latin hypercube of "
-            f"{plan['lhs_points']} knob settings and {plan['effect_seeds']} realisations per candidate and strength "
-            "(`taichi_rock.gap.diagnose`)" if plan else "") + ".", "",
+            f"{plan['lhs_points']} knob settings and {plan['effect_seeds']} realisations per candidate and strength"
+            f"{effect_seed_text(plan)} (`taichi_rock.gap.diagnose`)" if plan else "") + ".", "",
          f"- hidden effect ranked first: **{s['ranked_first']} of {s['effect_trials']}** effect trials "
          f"(criterion >= 80 %)" + ("" if s["expected_ranked_first"] is None else
                                    f"; attainable (the same fits on {s['identify_draws']} noisy copies of each truth "
