@@ -224,7 +224,7 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
                 rows[s.key()] = {"status": "skipped (already done)", **old, "run": s.key()}
         else:
             todo.append(s)
-    own = client is None
+    own = client is None and bool(todo)  # nothing to run: no cluster is started
     if recycle_rss_mb is None:
         recycle_rss_mb = 0.0 if (own and scheduler) else RECYCLE_RSS_MB
     if own:
@@ -233,7 +233,7 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
     try:
         futs = {client.submit(run_one, asdict(s), None if out_root is None else str(out_root), key=f"run-{s.key()}",
                               retries=retries, pure=False): s for s in todo}
-        for fut in as_completed(futs):
+        for fut in (as_completed(futs) if futs else ()):
             s = futs.pop(fut)
             try:
                 rows[s.key()] = {"status": "ok", **fut.result()}

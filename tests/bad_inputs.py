@@ -481,6 +481,10 @@ add(C, "`gap diagnose --emulator-sd some` (argparse)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--emulator-sd", "some", "--out", out(t)),
     r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?interpolated'?, '?ignore'?\)")
+add(C, "`gap diagnose --effect-seeds 5 --effect-seed-start 96` (would reach the hypercube's seeds)",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
+                  "--withhold", "test=ucs", "--effect-seeds", "5", "--effect-seed-start", "96", "--out", out(t)),
+    r"error: --effect-seed-start 96: valid range 0-95 with 5 effect seeds")
 add(C, "`gap wall --cache DIR` on a folder without runs",
     lambda t: cli("gap", "wall", "--cache", pathlib.Path(t) / "nowhere"),
     r"error: --cache .*nowhere: no runs folder there \(a gap cache holds runs/\)")

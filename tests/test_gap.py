@@ -7,7 +7,7 @@ import pytest
 
 from taichi_rock import cli
 from taichi_rock.gap.cli import lab_path
-from taichi_rock.gap import data, diagnose, synth
+from taichi_rock.gap import data, diagnose, report, synth
 from taichi_rock.gap.simulators import AnalyticSimulator
 from taichi_rock.params import ParameterError
 
@@ -323,6 +323,42 @@ def test_plan_hypercube_is_seeded_and_its_realisations_are_new():
     seeds = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind == "knob"]
     others = [pt["seed"] for kind, _, pt in p.design_points(0.4) if kind != "knob"]
     assert len(set(seeds)) == 12 and not set(seeds) & set(others)
+
+
+def test_the_candidates_realisations_can_be_drawn_anew():
+    """--effect-seed-start moves every candidate's design runs onto new realisations (the
+    baseline's and the hypercube's stay), keeps them below the hypercube's seeds, and is named in
+    the plan only where it is set (the cache's remembered plans of the default stay valid)."""
+    def effect_seeds(plan):
+        return sorted({pt["seed"] for kind, _, pt in plan.design_points(0.4) if kind == "effect"})
+
+    def others(plan):
+        return [(kind, pt["seed"]) for kind, _, pt in plan.design_points(0.4) if kind != "effect"]
+    p0 = diagnose.Plan(["stiffness"], ["placebo", "platen_friction"], 1, None, effect_seeds=5)
+    p5 = diagnose.Plan(["stiffness"], ["placebo", "platen_friction"], 1, None, effect_seeds=5, effect_seed_start=5)
+    assert effect_seeds(p0) == [0, 1, 2, 3, 4] and effect_seeds(p5) == [5, 6, 7, 8, 9]
+    assert others(p0) == others(p5) and p0.runs == p5.runs
+    assert "effect_seed_start" not in p0.as_dict() and p5.as_dict()["effect_seed_start"] == 5
+    assert diagnose.Plan(["stiffness"], ["placebo"], 1, None, effect_seeds=5, effect_seed_start=95).fits
+    with pytest.raises(ParameterError, match="--effect-seed-start 96: valid range 0-95 with 5 effect seeds"):
+        diagnose.Plan(["stiffness"], ["placebo"], 1, None, effect_seeds=5, effect_seed_start=96)
+    with pytest.raises(ParameterError, match="--effect-seed-start -1: valid range 0-97"):
+        diagnose.Plan(["stiffness"], ["placebo"], 1, None, effect_seed_start=-1)
+
+
+def test_new_effect_realisations_change_the_emulated_effect_and_the_report_says_which():
+    sim = AnalyticSimulator()
+    rows = synth.synthesize(sim, "kirchberg", "ucs,brazilian,triaxial:s3=10/20/30MPa", {"platen_friction": 1.0}, 3)
+    res = {}
+    for start in (0, 10):  # withheld rows are scored once per split: one split each
+        cal, held = data.split([dict(r) for r in rows], "test=triaxial,s3>=20MPa")
+        res[start] = diagnose.diagnose(sim, cal, held, verify_seeds=0, effect_seed_start=start, progress=lambda m: None)
+    sig = {start: np.array([v for row in r["signatures"].values() for v in row.values()
+                            if isinstance(v, (int, float))]) for start, r in res.items()}
+    assert sig[0].shape == sig[10].shape and not np.allclose(sig[0], sig[10])  # other realisations, another D_e
+    assert res[10]["plan"]["effect_seed_start"] == 10 and "effect_seed_start" not in res[0]["plan"]
+    assert "on 3 realisations (seeds 10-12)" in report._plan_text(res[10]["plan"])
+    assert "(seeds" not in report._plan_text(res[0]["plan"])
 
 
 def test_a_failed_design_run_drops_out_of_the_regression_only_where_it_did_not_measure():

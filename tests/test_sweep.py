@@ -8,7 +8,7 @@ from taichi_rock.sweep import RunSpec, run_sweep
 FAST = {"max_axial_strain": 0.0015, "sample_every": 500, "equilibrium_ratio": 0.0}
 
 
-def test_local_cluster_sweep_with_a_failing_run(tmp_path):
+def test_local_cluster_sweep_with_a_failing_run(tmp_path, monkeypatch):
     specs = [RunSpec("ucs", seed=s, options=FAST) for s in range(3)]
     specs.append(RunSpec("ucs", seed=0, options={**FAST, "width_m": -1.0}, name="bad"))
     rows = run_sweep(specs, n_workers=2, retries=1, out_root=tmp_path, table=tmp_path / "table.csv")
@@ -19,6 +19,10 @@ def test_local_cluster_sweep_with_a_failing_run(tmp_path):
     assert (tmp_path / "table.csv").read_text().count("\n") == 5
     again = run_sweep(specs[:3], n_workers=1, out_root=tmp_path)  # resumed: nothing re-run
     assert all(r["status"].startswith("skipped") for r in again)
+    from taichi_rock import sweep
+    with monkeypatch.context() as m:  # every run done: no cluster is started for nothing
+        m.setattr(sweep, "_client", lambda *a: pytest.fail("a cluster was started for runs all done"))
+        assert all(r["status"].startswith("skipped") for r in run_sweep(specs[:3], out_root=tmp_path))
     import json  # a finished run whose rock has changed since is run again, not reused
     f = tmp_path / specs[0].key() / "summary.json"
     f.write_text(json.dumps({**json.loads(f.read_text()), "rock_digest": "0" * 12}))
