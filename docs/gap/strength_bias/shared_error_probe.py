@@ -17,11 +17,11 @@ import sys
 
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")  # stdout is the JSON
 
-import numpy as np  # noqa: E402
+import numpy as np
+from _trials import TRIALS, effect_trials, simulator
 
-from _trials import TRIALS, effect_trials, simulator  # noqa: E402
-from taichi_rock.gap import synth  # noqa: E402
-from taichi_rock.gap.simulators import point  # noqa: E402
+from taichi_rock.gap import synth
+from taichi_rock.gap.simulators import point
 
 
 def main():
