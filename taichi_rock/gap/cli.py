@@ -302,7 +302,8 @@ def cmd_diagnose(args):
         res = diagnose(sim, cal, held, budget=args.budget, candidates=cands, knobs=knobs, noise_seeds=args.noise_seeds,
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                        iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
-                       effect_seed_start=args.effect_seed_start, knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
+                       effect_seed_start=args.effect_seed_start, knob_bound=args.knob_bound,
+                       emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                        sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:

@@ -504,8 +504,8 @@ LINEAR_KNOBS = {"creep_rate"}
 
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
-             effect_seed_start=0, truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable", sim_sd="pooled",
-             identify=False, identify_draws=0, progress=print):
+             effect_seed_start=0, truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable",
+             sim_sd="pooled", identify=False, identify_draws=0, progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
     ``truth`` (twin experiments only: the diagnosis itself never sees it): ``(effect, strength)``

@@ -104,7 +104,8 @@ def _plan_text(plan: dict) -> str:
     return (f"Plan: {plan['runs']} runs{'' if plan['fits_budget'] else ' (over the budget)'}. Knobs "
             f"{', '.join(plan['knobs'])}; {plan['noise_seeds']} realisations at the preset, a Latin hypercube of "
             f"{plan['lhs_points']} knob settings, every candidate at strength(s) {strengths} on {plan['effect_seeds']} "
-            f"realisations{effect_seed_text(plan)}, {plan['iterations']} Gauss-Newton iteration(s) of {plan['lhs_points']} settings each, "
+            f"realisations{effect_seed_text(plan)}, {plan['iterations']} Gauss-Newton iteration(s) of "
+            f"{plan['lhs_points']} settings each, "
             f"{plan['verify_seeds']} verification seed(s); one run per test and condition of each.")
 
 
