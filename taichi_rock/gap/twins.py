@@ -68,8 +68,8 @@ def _kind(name):
 
 
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
-        lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design", emulator_sd="include",
-        noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
+        lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design",
+        emulator_sd="include", noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
         progress=print) -> list:
     t0 = time.time()
     every = trial_list(replicates)
@@ -82,7 +82,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     # diagnosis (the same for every trial: it depends on knobs and candidates only) and the synthetic labs
     from . import effects as fx
     plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
-                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds, effect_seed_start=effect_seed_start)
+                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds,
+                effect_seed_start=effect_seed_start)
     sim.observe([p for _, _, p in plan.design_points(HALF_WIDTH)], cond_rows, allow_failed=True)
     from .simulators import point
     sim.observe([point(effects=e, seed=synth.specimen_seed(s, j)) for _, e, _, s in trials for j in range(specimens)],
@@ -97,7 +98,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         cal, held = data.split([dict(r) for r in rows], withhold)
         hidden = next(iter(eff), None)
         res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
-                       effect_seeds=effect_seeds, effect_seed_start=effect_seed_start, truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
+                       effect_seeds=effect_seeds, effect_seed_start=effect_seed_start,
+                       truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
                        emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify,
                        identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
