@@ -28,8 +28,13 @@ Stages:
    -0.25 s0, is small, so a ratio of band means is ill-conditioned there). Ratios
    simulated / Kirsch: ``kirsch_sidewall_ratio`` (Kirsch (3 - k0) s0 compression),
    ``kirsch_crown_ratio`` ((3 k0 - 1) s0 compression; None for |3 k0 - 1| < 0.02).
-   NOTE: W0 / D0 = 4 is not an infinite plate; the square plate concentrates more stress than
-   Kirsch (measured: see tests/test_tunnel.py and the report). The ratios include that.
+   W0 / D0 = 4 is not an infinite plate: the square plate concentrates more stress than
+   Kirsch, and the Kirsch ratios include that. The same band is therefore also compared with
+   the finite plate's own continuum field (``taichi_rock.analysis.plate_hole``, finite
+   elements; wall / Kirsch 1.195 / 1.476 at k0 = 0, 1.169 / 2.32 at 0.25, 1.101 / 0.970 at
+   0.75, 1.054 at 1, sidewall / crown): ``plate_sidewall_ratio``, ``plate_crown_ratio``
+   (simulated / finite plate: the model's own error) and ``plate_kirsch_*_ratio`` (finite
+   plate / Kirsch: the plate's share). Mode ``elastic`` runs this stage alone.
 2. **Ramp** of the real (breakable) model: the boundary pressures rise to s0, k0 s0 in
    ``load_increments`` equal steps, mechanical equilibrium (or ``relax_steps``) after each.
    Contacts may already fail here (e.g. the crown tension for k0 = 0 exceeds J_T).
@@ -66,6 +71,7 @@ import numpy as np
 from taichi_rock import checkpoint, geometry, vtu
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
 from taichi_rock.analysis.failure_modes import orientation_histogram
+from taichi_rock.analysis.plate_hole import unit_plate
 from taichi_rock.creep import Creep, law_from_preset
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
@@ -97,27 +103,52 @@ def kirsch_wall(s0, k0, where):
     return -(3.0 - k0) * s0 if where == "sidewall" else -(3.0 * k0 - 1.0) * s0
 
 
-def wall_stress(asm, sig, centre, radius, s0, k0, where, band, half_angle=12.0):
-    """Model tangential wall stress at the sidewalls (0/180 deg) or crown + invert (90/270 deg).
+def kirsch_reference(radius, s0, k0):
+    """Kirsch's infinite plate as a wall-stress reference for ``wall_stress``: (tangential stress
+    at points relative to the centre, wall value at 'sidewall' / 'crown'), Pa, tension positive."""
+    return (lambda rel: kirsch_tangential(rel, (0.0, 0.0), radius, s0, k0)[0],
+            lambda where: kirsch_wall(s0, k0, where))
 
-    Zones with centroids within ``band`` of the wall and +-``half_angle`` of the position;
-    wall value = Kirsch wall value + mean(model - Kirsch) over them. Returns (Pa, n_zones)."""
-    zc = asm.node_ref[asm.zone_nodes].mean(axis=1)
-    exact, r, th = kirsch_tangential(zc, centre, radius, s0, k0)
+
+def finite_plate_reference(width, diameter, s0, k0):
+    """The finite square plate's elastic field (``taichi_rock.analysis.plate_hole``, finite
+    elements) as the same kind of reference: what a correct continuum gives for this plate."""
+    plate = unit_plate(round(width / diameter, 9), k0)
+    return (lambda rel: s0 * plate.tangential(np.asarray(rel, float) / diameter),
+            lambda where: s0 * plate.wall(where))
+
+
+def wall_band(asm, sig, centre, radius, band):
+    """Zones whose centroids lie within ``band`` of the opening wall: (centroids relative to the
+    centre, r, position angle theta, tangential stress of the model), Pa, tension positive."""
+    rel = asm.node_ref[asm.zone_nodes].mean(axis=1) - np.asarray(centre, float)
+    r, th = np.hypot(rel[:, 0], rel[:, 1]), np.arctan2(rel[:, 1], rel[:, 0])
     et = np.column_stack([-np.sin(th), np.cos(th)])
     s_tt = np.einsum("ni,nij,nj->n", et, sig, et)
+    near = r < radius + band
+    return rel[near], r[near], th[near], s_tt[near]
+
+
+def wall_stress(asm, sig, centre, radius, where, band, reference, half_angle=12.0):
+    """Model tangential wall stress at the sidewalls (0/180 deg) or crown + invert (90/270 deg).
+
+    Zones with centroids within ``band`` of the wall and +-``half_angle`` of the position; wall
+    value = the reference's wall value + mean(model - reference) over them (``reference``: a
+    pair from ``kirsch_reference`` or ``finite_plate_reference``). Returns (Pa, n_zones)."""
+    tangential, wall = reference
+    rel, _, th, s_tt = wall_band(asm, sig, centre, radius, band)
     theta = 0.0 if where == "sidewall" else 90.0
     dth = (np.degrees(th) - theta + 90.0) % 180.0 - 90.0  # both sides of the opening
-    sel = (np.abs(dth) < half_angle) & (r < radius + band)
+    sel = np.abs(dth) < half_angle
     if not sel.any():
         return float("nan"), 0
-    return float(kirsch_wall(s0, k0, where) + np.mean(s_tt[sel] - exact[sel])), int(sel.sum())
+    return float(wall(where) + np.mean(s_tt[sel] - tangential(rel[sel]))), int(sel.sum())
 
 
 class Tunnel(Scenario):
     name = "tunnel"
     description = "circular opening in a plate under constant s0, k0 s0: Kirsch check, damage, lifetime (Sec. 5.3)"
-    modes = ("lifetime", "strength", "srm")  # the CLI's --lifetime / --srm set option mode
+    modes = ("lifetime", "strength", "srm", "elastic")  # the CLI's --lifetime / --srm set option mode
     options = {
         "width_m": Option(0.05, "plate width and height W0 (Sec. 5.3.1: 50 mm)", 0, None, lo_open=True, unit="m"),
         "hole_diameter_m": Option(0.0125, "opening diameter D0 (Sec. 5.3.1: 12.5 mm), < width_m", 0, None,
@@ -156,8 +187,9 @@ class Tunnel(Scenario):
         "stop_after_creep_steps": Option(0, "checkpoint and stop after this many creep steps (0: run on)", 0, None),
         "mode": Option("lifetime", "lifetime: hold s0 and creep to collapse; strength: the time-independent "
                        "test, raise s0 (k0 fixed) until the opening collapses; srm: the time-independent "
-                       "test at the held s0, strength reduction (J_T, J_C, tan(phi) / F) to a factor of safety",
-                       choices=("lifetime", "strength", "srm")),
+                       "test at the held s0, strength reduction (J_T, J_C, tan(phi) / F) to a factor of safety; "
+                       "elastic: the elastic check alone (wall stresses against Kirsch and the finite plate)",
+                       choices=("lifetime", "strength", "srm", "elastic")),
         "srm_f_start": Option(2.0, "srm mode: first trial factor, doubled while stable", 1, None, lo_open=True),
         "srm_f_max": Option(64.0, "srm mode: largest trial factor (beyond: censored)", 1, None, lo_open=True),
         "srm_tolerance": Option(0.05, "srm mode: final width of the bracket [stable F, failed F]", 0, None,
@@ -248,14 +280,29 @@ class Tunnel(Scenario):
         s0, k0 = o["s0_pa"], o["k0"]
         res = {"elastic_steps": steps, "elastic_unbalanced_ratio": solver.unbalanced_force_ratio(),
                "kirsch_band_m": band, "elastic_failed": model.C - model.failed_counts()["intact"]}
+        kirsch = kirsch_reference(a, s0, k0)
+        plate = finite_plate_reference(o["width_m"], o["hole_diameter_m"], s0, k0)
         for where in ("sidewall", "crown"):
-            sim, n = wall_stress(asm, sig, c, a, s0, k0, where, band)
+            sim, n = wall_stress(asm, sig, c, a, where, band, kirsch)
             ref = kirsch_wall(s0, k0, where)
             ok = abs(ref) >= 0.02 * s0
             res[f"kirsch_{where}_pa"] = -ref  # compression positive, as the thesis quotes them
             res[f"simulated_{where}_pa"] = -sim
             res[f"kirsch_{where}_ratio"] = sim / ref if ok else None
             res[f"kirsch_{where}_zones"] = n
+            # the same band against the finite plate's continuum field: the model's own error
+            sim_p, _ = wall_stress(asm, sig, c, a, where, band, plate)
+            ref_p = plate[1](where)
+            ok_p = abs(ref_p) >= 0.02 * s0
+            res[f"plate_{where}_pa"] = -ref_p
+            res[f"plate_{where}_ratio"] = sim_p / ref_p if ok_p else None
+            res[f"plate_kirsch_{where}_ratio"] = ref_p / ref if ok else None
+        rel, r, th, s_tt = wall_band(asm, sig, c, a, band)
+        order = np.argsort(th)
+        self.elastic_state = (asm, vtu.capture(model))  # mode elastic writes it as its snapshot
+        self.elastic_profile = {"position_deg": np.degrees(th[order]), "r_m": r[order],
+                                "tangential_model_pa": s_tt[order], "tangential_plate_pa": plate[0](rel[order]),
+                                "tangential_kirsch_pa": kirsch[0](rel[order])}
         return res
 
     def build_loaded_at_zero(self, prog):
@@ -327,6 +374,8 @@ class Tunnel(Scenario):
             return self.run_strength(out, progress)
         if self.opts["mode"] == "srm":
             return self.run_srm(out, progress)
+        if self.opts["mode"] == "elastic":
+            return self.run_elastic(out, progress)
         t_start = time.time()
         o = self.opts
         out = None if out is None else pathlib.Path(out)
@@ -493,6 +542,29 @@ class Tunnel(Scenario):
             self.capture(model, float(np.nextafter(rows["s0_pa"][-1], np.inf)), "final")
             self.write_series(out, asm)
             self.write(out, summary, rows)
+        return summary
+
+    def run_elastic(self, out=None, progress=True):
+        """Stage 1 alone (the module docstring): the unbreakable copy loaded to s0, k0 s0, its
+        tangential wall stress against Kirsch's infinite plate and against the finite plate's
+        continuum field. Curves: every zone of the wall band by position angle (0 deg: the
+        right sidewall, 90 deg: the crown), the model's, the plate's and Kirsch's hoop stress."""
+        t_start = time.time()
+        o = self.opts
+        prog = Progress(progress)
+        spec, tess, d2, hmin, c, a = self.geometry()
+        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+        prog.done()
+        summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
+                   **self.assemble(self.rock, spec, tess, d2).summary(), "options": o, "mode": "elastic",
+                   "k0": o["k0"], "s0_pa": o["s0_pa"], "width_m": o["width_m"], "hole_diameter_m": o["hole_diameter_m"],
+                   "wall_grain_edge_m": hmin, **elastic, "steps": elastic["elastic_steps"],
+                   "wall_time_s": time.time() - t_start}
+        if out is not None:
+            out = pathlib.Path(out)
+            asm, state = self.elastic_state
+            vtu.Series(out).add(asm, state, 1.0, "final")
+            self.write(out, summary, self.elastic_profile)
         return summary
 
     def run_srm(self, out=None, progress=True):

@@ -119,6 +119,8 @@ def cmd_render(args):
         curves = [plots.creep_curves(folder)]
     elif "trial_factor" in header:  # strength reduction (arch, tunnel --srm)
         curves = [plots.srm_trials(folder)]
+    elif "tangential_model_pa" in header:  # tunnel elastic stage (mode elastic)
+        curves = [plots.wall_profile(folder)]
     else:
         curves = [plots.stress_strain(folder), plots.energies(folder)]
     print(f"rendered {', '.join(v for k, v in pics.items() if k != 'render_time_s')} "

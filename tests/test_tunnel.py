@@ -1,20 +1,25 @@
 """Tunnel scenario (thesis Sec. 5.3): elastic Kirsch check, creep runs, strength modes, bad input.
 
 Measured at coarse resolution (Kirchberg II, seed 0, 298 grains, 0.5 mm grains at the wall),
-simulated / Kirsch (infinite plate) tangential wall stress:
+simulated / Kirsch (infinite plate) tangential wall stress, and simulated / the finite plate's
+own continuum field (``taichi_rock.analysis.plate_hole``, finite elements; session 36):
 
-* thesis plate W0 / D0 = 50 / 12.5 = 4: k0 = 1.0: sidewall 1.039, crown 1.134 (the crown
-  misses 10 %: a homogeneous one-mineral rock on the same mesh gives 1.075 / 1.073, so ~7 % is
-  the finite plate and the rest the scatter of the three minerals over ~30 zones; strict xfail);
-  k0 = 0.25: sidewall 1.19, crown 2.3 (Kirsch -0.25 s0 tension, model about -0.58 s0). The
-  square plate is too small for Kirsch at k0 = 0.25: the vertical load alone concentrates
-  ~3.7 s0 at the sidewall and ~1.5 s0 tension at the crown instead of 3 and 1, and the crown
-  value is the small difference of two such terms. The 10 % check holds for k0 = 1 only;
-  for k0 = 0.25 it is an expected failure (strict xfail, so a change shows up).
-* the same coarse mesh in a plate of W / D = 12 (width 0.15 m), k0 = 0.25: sidewall 0.955,
-  crown 1.30 (seed 0; seeds 1, 2: 0.975 / 1.37, 0.979 / 1.11): the sidewall holds when the
-  plate is large enough, the small crown tension scatters with the mineral map (strict xfail).
+* thesis plate W0 / D0 = 50 / 12.5 = 4: k0 = 1.0: sidewall 1.036, crown 1.173 x Kirsch;
+  0.985, 1.114 x the finite plate (which is 1.054 x Kirsch at both). k0 = 0.25: sidewall
+  1.103, crown 2.42 x Kirsch (Kirsch -0.25 s0 tension, model about -0.60 s0); 0.967, 1.163 x
+  the finite plate (1.169 and 2.32 x Kirsch). So the square plate, not the model, is what
+  puts k0 = 0.25 outside 10 % of Kirsch: the vertical load alone concentrates 3.58 s0 at the
+  sidewall and 1.48 s0 tension at the crown instead of 3 and 1 (finite elements), and the
+  crown value is the small difference of two such terms. The 10 % check against Kirsch holds
+  for k0 = 1 at the sidewall only (strict xfails for the rest, so a change shows up); against
+  the finite plate the sidewalls hold at both k0, and the crown (~30 zones of three minerals)
+  is 11-16 % high in seed 0; over 12 seeds see docs/tunnel_elastic.md.
+* the same coarse mesh in a plate of W / D = 12 (width 0.15 m), k0 = 0.25: sidewall 0.984,
+  crown 1.26 x Kirsch (seed 0): the sidewall holds when the plate is large enough, the small
+  crown tension scatters with the mineral map (strict xfail).
 """
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -30,6 +35,7 @@ def elastic(k0, **opts):
     spec, tess, d2, hmin, c, a = sc.geometry()
     res = sc.elastic_check(spec, tess, d2, hmin, c, a, Progress(False))
     print(f"\nk0 = {k0} {opts}: sidewall {res['kirsch_sidewall_ratio']:.4f} crown {res['kirsch_crown_ratio']:.4f} "
+          f"x Kirsch, {res['plate_sidewall_ratio']:.4f} / {res['plate_crown_ratio']:.4f} x the finite plate "
           f"({res['elastic_steps']} steps, unbalanced {res['elastic_unbalanced_ratio']:.2e})")
     assert res["elastic_failed"] == 0
     return res
@@ -54,17 +60,67 @@ def test_kirsch_k0_1_sidewall(k0_1):
     assert k0_1["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="measured 1.134: finite plate (~1.07, homogeneous rock) + mineral scatter "
+@pytest.mark.xfail(strict=True, reason="measured 1.173: finite plate (1.054, finite elements) + mineral scatter "
                                        "in the ~30 crown zones of the coarse mesh")
 def test_kirsch_k0_1_crown(k0_1):
     assert k0_1["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
 
 
-@pytest.mark.xfail(strict=True, reason="W0/D0 = 4 is a finite plate: measured sidewall 1.19, crown 2.3 x Kirsch")
-def test_kirsch_k0_025_thesis_plate():
-    r = elastic(0.25)
-    assert r["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
-    assert r["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
+def test_the_elastic_stage_reads_the_finite_plate_at_k0_1(k0_1):
+    """Against the finite plate's own continuum field (scikit-fem, W0 / D0 = 4: 1.054 x Kirsch at
+    sidewall and crown) the model's own error: sidewall 0.985, crown 1.114 (seed 0; the crown's
+    ~30 zones scatter with the mineral map, docs/tunnel_elastic.md)."""
+    assert k0_1["plate_kirsch_sidewall_ratio"] == pytest.approx(1.054, abs=0.005)
+    assert k0_1["plate_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert k0_1["plate_crown_ratio"] == pytest.approx(1.0, abs=0.20)
+
+
+@pytest.fixture(scope="module")
+def k0_025_run(tmp_path_factory):
+    """k0 = 0.25 through ``mode elastic`` (the elastic stage alone, as the CLI runs it)."""
+    out = tmp_path_factory.mktemp("tunnel_elastic")
+    summary = Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 0.25, "mode": "elastic"}).run(
+        out=out, progress=False)
+    print(f"\nk0 = 0.25 (mode elastic): sidewall {summary['kirsch_sidewall_ratio']:.4f} crown "
+          f"{summary['kirsch_crown_ratio']:.4f} x Kirsch, {summary['plate_sidewall_ratio']:.4f} / "
+          f"{summary['plate_crown_ratio']:.4f} x the finite plate")
+    assert summary["elastic_failed"] == 0
+    return summary, out
+
+
+@pytest.fixture(scope="module")
+def k0_025(k0_025_run):
+    return k0_025_run[0]
+
+
+def test_mode_elastic_writes_the_wall_profile_and_a_snapshot(k0_025_run):
+    from taichi_rock.io import read_curves
+    from viz.plots import wall_profile
+    summary, out = k0_025_run
+    assert summary["mode"] == "elastic" and summary["n_grains"] > 100
+    c = read_curves(out / "curves.csv")
+    assert len(c["position_deg"]) == len(c["tangential_plate_pa"]) > 50
+    side = np.abs(c["position_deg"]) < 12  # right sidewall: compression, above Kirsch's there
+    assert np.all(c["tangential_plate_pa"][side] < 0)
+    assert np.mean(c["tangential_plate_pa"][side]) < np.mean(c["tangential_kirsch_pa"][side])
+    assert list(out.glob("*.vtu")) or list(out.glob("**/*.vtu"))
+    assert pathlib.Path(wall_profile(out)).stat().st_size > 10_000
+
+
+@pytest.mark.xfail(strict=True, reason="W0/D0 = 4 is a finite plate: measured sidewall 1.103, crown 2.42 x Kirsch; "
+                                       "the plate's own continuum field is 1.169 / 2.32 x Kirsch")
+def test_kirsch_k0_025_thesis_plate(k0_025):
+    assert k0_025["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert k0_025["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
+
+
+def test_the_elastic_stage_reads_the_finite_plate_at_k0_025(k0_025):
+    """The same model against the finite plate's continuum field instead of Kirsch's infinite
+    plate: the sidewall within 10 % (0.967), the crown's small tension, 2.42 x Kirsch's, within
+    20 % (1.163, seed 0)."""
+    assert k0_025["plate_kirsch_crown_ratio"] == pytest.approx(2.32, abs=0.03)
+    assert k0_025["plate_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert k0_025["plate_crown_ratio"] == pytest.approx(1.0, abs=0.20)
 
 
 @pytest.fixture(scope="module")
@@ -77,8 +133,8 @@ def test_kirsch_k0_025_large_plate_sidewall(k0_025_large):
 
 
 @pytest.mark.xfail(strict=True, reason="the crown tension (-0.25 s0) is the small difference of two terms and "
-                                       "scatters with the mineral map over ~30 zones: 1.30 / 1.37 / 1.11 for seeds 0-2 "
-                                       "(the grain order before the Hilbert sort gave 1.006 for seed 0)")
+                                       "scatters with the mineral map over ~30 zones: 1.26 for seed 0 (session 36; "
+                                       "1.30 / 1.37 / 1.11 for seeds 0-2 in session 7)")
 def test_kirsch_k0_025_large_plate_crown(k0_025_large):
     assert k0_025_large["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.10)
 

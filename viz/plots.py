@@ -113,6 +113,32 @@ def srm_trials(folder, png=None):
     return _save(fig, png or folder / "pictures" / "srm_trials.png")
 
 
+def wall_profile(folder, png=None):
+    """Tunnel elastic stage (``mode elastic``): the hoop stress of every zone in the wall band
+    against its position round the opening (folded to 0-90 deg: sidewall to crown), with the
+    finite plate's continuum field and Kirsch's infinite plate at the same centroids."""
+    folder = pathlib.Path(folder)
+    c = read_curves(folder / "curves.csv")
+    s = read_summary(folder)
+    pos = np.abs((c["position_deg"] + 90.0) % 180.0 - 90.0)  # 0: sidewalls, 90: crown and invert
+    s0 = s["s0_pa"]
+    fig, ax = plt.subplots(figsize=(5.2, 3.8), dpi=150)
+    order = np.argsort(pos)
+    ax.plot(pos, -c["tangential_model_pa"] / s0, "k.", ms=3, label="model (one zone)")
+    ax.plot(pos[order], -c["tangential_plate_pa"][order] / s0, "C0.", ms=2, label="finite plate (FE), same points")
+    ax.plot(pos[order], -c["tangential_kirsch_pa"][order] / s0, "C3.", ms=2, label="Kirsch (infinite plate)")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    ax.set_xlabel("position round the opening (deg; 0 sidewall, 90 crown)")
+    ax.set_ylabel("hoop stress / s0 (compression positive)")
+    side, crown = s.get("plate_sidewall_ratio"), s.get("plate_crown_ratio")
+    title = f"tunnel elastic stage, k0 = {s['k0']:g}, seed {s['seed']}"
+    if side and crown:
+        title += f"\nmodel / finite plate: sidewall {side:.3f}, crown {crown:.3f}"
+    ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=7)
+    return _save(fig, png or folder / "pictures" / "wall_profile.png")
+
+
 def energies(folder, png=None):
     folder = pathlib.Path(folder)
     c = read_curves(folder / "curves.csv")
