@@ -92,6 +92,12 @@ def cmd_run(args):
         if summary.get(k) is not None:
             label = k[:-2] if k.endswith("_s") else k.split("_pa")[0]
             print(f"{label}: {summary[k] * scale:.4g} {unit}")
+    if "kirsch_sidewall_ratio" in summary:  # tunnel: the elastic stage's wall stresses
+        def pair(prefix):
+            return ", ".join(f"{w} {summary[f'{prefix}_{w}_ratio']:.3f}" for w in ("sidewall", "crown")
+                             if summary.get(f"{prefix}_{w}_ratio") is not None)
+        print(f"elastic wall stress / Kirsch: {pair('kirsch')}; / the finite plate (finite elements): "
+              f"{pair('plate')}")
     if "factor_of_safety" in summary:
         b = summary.get("fos_bracket") or [None, None]
         if summary.get("failed_on_loading"):

@@ -77,10 +77,14 @@ def test_the_elastic_stage_reads_the_finite_plate_at_k0_1(k0_1):
 
 @pytest.fixture(scope="module")
 def k0_025_run(tmp_path_factory):
-    """k0 = 0.25 through ``mode elastic`` (the elastic stage alone, as the CLI runs it)."""
+    """k0 = 0.25 through ``mode elastic`` (the elastic stage alone), from the command line, rendered."""
+    import json
+
+    from taichi_rock import cli
     out = tmp_path_factory.mktemp("tunnel_elastic")
-    summary = Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 0.25, "mode": "elastic"}).run(
-        out=out, progress=False)
+    assert cli.main(["run", "tunnel", "--set", "mode=elastic", "--set", "k0=0.25", "--resolution", "coarse",
+                     "--quiet", "--out", str(out), "--render"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
     print(f"\nk0 = 0.25 (mode elastic): sidewall {summary['kirsch_sidewall_ratio']:.4f} crown "
           f"{summary['kirsch_crown_ratio']:.4f} x Kirsch, {summary['plate_sidewall_ratio']:.4f} / "
           f"{summary['plate_crown_ratio']:.4f} x the finite plate")
@@ -103,8 +107,10 @@ def test_mode_elastic_writes_the_wall_profile_and_a_snapshot(k0_025_run):
     side = np.abs(c["position_deg"]) < 12  # right sidewall: compression, above Kirsch's there
     assert np.all(c["tangential_plate_pa"][side] < 0)
     assert np.mean(c["tangential_plate_pa"][side]) < np.mean(c["tangential_kirsch_pa"][side])
-    assert list(out.glob("*.vtu")) or list(out.glob("**/*.vtu"))
-    assert pathlib.Path(wall_profile(out)).stat().st_size > 10_000
+    assert list(out.glob("**/*.vtu"))
+    assert (out / "pictures" / "crack_pattern_final.png").exists()  # taichi-rock render
+    assert (out / "pictures" / "wall_profile.png").exists()
+    assert pathlib.Path(wall_profile(out, out / "profile_again.png")).stat().st_size > 10_000
 
 
 @pytest.mark.xfail(strict=True, reason="W0/D0 = 4 is a finite plate: measured sidewall 1.103, crown 2.42 x Kirsch; "
