@@ -129,14 +129,15 @@ def wall_band(asm, sig, centre, radius, band):
     return rel[near], r[near], th[near], s_tt[near]
 
 
-def wall_stress(asm, sig, centre, radius, where, band, reference, half_angle=12.0):
+def wall_stress(wall_zones, where, reference, half_angle=12.0):
     """Model tangential wall stress at the sidewalls (0/180 deg) or crown + invert (90/270 deg).
 
-    Zones with centroids within ``band`` of the wall and +-``half_angle`` of the position; wall
-    value = the reference's wall value + mean(model - reference) over them (``reference``: a
-    pair from ``kirsch_reference`` or ``finite_plate_reference``). Returns (Pa, n_zones)."""
+    ``wall_zones``: ``wall_band``'s zones; those within +-``half_angle`` of the position are
+    used, wall value = the reference's wall value + mean(model - reference) over them
+    (``reference``: a pair from ``kirsch_reference`` or ``finite_plate_reference``). Returns
+    (Pa, n_zones)."""
     tangential, wall = reference
-    rel, _, th, s_tt = wall_band(asm, sig, centre, radius, band)
+    rel, _, th, s_tt = wall_zones
     theta = 0.0 if where == "sidewall" else 90.0
     dth = (np.degrees(th) - theta + 90.0) % 180.0 - 90.0  # both sides of the opening
     sel = np.abs(dth) < half_angle
@@ -266,8 +267,10 @@ class Tunnel(Scenario):
         s0, k0 = o["s0_pa"] * fraction, o["k0"]
         return Loading(pressures={"top": s0, "bottom": s0, "left": k0 * s0, "right": k0 * s0}, fixed=fixed)
 
-    def elastic_check(self, spec, tess, d2, hmin, c, a, prog):
-        """Stage 1 on an unbreakable copy: Kirsch wall ratios (see the module docstring)."""
+    def elastic_check(self, spec, tess, d2, hmin, c, a, prog, keep_state=False):
+        """Stage 1 on an unbreakable copy: Kirsch and finite-plate wall ratios (see the module
+        docstring). With ``keep_state`` (mode elastic) the loaded state and the wall band's hoop
+        stress profile are kept as ``elastic_state`` and ``elastic_profile``."""
         o = self.opts
         el = self.rock.with_contact(tensile_strength_pa=UNBREAKABLE_PA, cohesion_pa=UNBREAKABLE_PA)
         asm = self.assemble(el, spec, tess, d2)
@@ -282,8 +285,9 @@ class Tunnel(Scenario):
                "kirsch_band_m": band, "elastic_failed": model.C - model.failed_counts()["intact"]}
         kirsch = kirsch_reference(a, s0, k0)
         plate = finite_plate_reference(o["width_m"], o["hole_diameter_m"], s0, k0)
+        zones = wall_band(asm, sig, c, a, band)
         for where in ("sidewall", "crown"):
-            sim, n = wall_stress(asm, sig, c, a, where, band, kirsch)
+            sim, n = wall_stress(zones, where, kirsch)
             ref = kirsch_wall(s0, k0, where)
             ok = abs(ref) >= 0.02 * s0
             res[f"kirsch_{where}_pa"] = -ref  # compression positive, as the thesis quotes them
@@ -291,18 +295,19 @@ class Tunnel(Scenario):
             res[f"kirsch_{where}_ratio"] = sim / ref if ok else None
             res[f"kirsch_{where}_zones"] = n
             # the same band against the finite plate's continuum field: the model's own error
-            sim_p, _ = wall_stress(asm, sig, c, a, where, band, plate)
+            sim_p, _ = wall_stress(zones, where, plate)
             ref_p = plate[1](where)
             ok_p = abs(ref_p) >= 0.02 * s0
             res[f"plate_{where}_pa"] = -ref_p
             res[f"plate_{where}_ratio"] = sim_p / ref_p if ok_p else None
             res[f"plate_kirsch_{where}_ratio"] = ref_p / ref if ok else None
-        rel, r, th, s_tt = wall_band(asm, sig, c, a, band)
-        order = np.argsort(th)
-        self.elastic_state = (asm, vtu.capture(model))  # mode elastic writes it as its snapshot
-        self.elastic_profile = {"position_deg": np.degrees(th[order]), "r_m": r[order],
-                                "tangential_model_pa": s_tt[order], "tangential_plate_pa": plate[0](rel[order]),
-                                "tangential_kirsch_pa": kirsch[0](rel[order])}
+        if keep_state:
+            rel, r, th, s_tt = zones
+            order = np.argsort(th)
+            self.elastic_state = (asm, vtu.capture(model))
+            self.elastic_profile = {"position_deg": np.degrees(th[order]), "r_m": r[order],
+                                    "tangential_model_pa": s_tt[order], "tangential_plate_pa": plate[0](rel[order]),
+                                    "tangential_kirsch_pa": kirsch[0](rel[order])}
         return res
 
     def build_loaded_at_zero(self, prog):
@@ -553,7 +558,7 @@ class Tunnel(Scenario):
         o = self.opts
         prog = Progress(progress)
         spec, tess, d2, hmin, c, a = self.geometry()
-        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog)
+        elastic = self.elastic_check(spec, tess, d2, hmin, c, a, prog, keep_state=True)
         prog.done()
         summary = {"scenario": self.name, "rock": self.rock.name, "seed": self.seed, "resolution": self.resolution,
                    **self.assemble(self.rock, spec, tess, d2).summary(), "options": o, "mode": "elastic",

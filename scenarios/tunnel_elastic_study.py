@@ -21,7 +21,7 @@ import numpy as np
 
 from taichi_rock.sweep import RunSpec, run_sweep
 
-from .tunnel_series import K0, parse_k0
+from .tunnel_series import K0, parse_k0, resolution_tag
 
 PLACES = ("sidewall", "crown")
 
@@ -120,8 +120,7 @@ def main(argv=None):
     for k0 in (0.25, 1.0):
         if k0 in k0s:
             src = wall_profile(out / f"elastic_k0_{k0:g}_s0")
-            res = "" if str(a.resolution) == "coarse" else "_" + str(a.resolution).replace(".", "")
-            dst = figs / f"tunnel_elastic_profile{res}_k0_{k0:g}.png".replace("0.25", "025")
+            dst = figs / f"tunnel_elastic_profile{resolution_tag(a.resolution)}_k0_{k0:g}.png".replace("0.25", "025")
             dst.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, dst)
             pictures[k0] = str(dst.relative_to(doc.parent))

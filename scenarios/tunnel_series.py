@@ -47,9 +47,13 @@ def figure_tag(k0s, resolution="coarse") -> str:
     """Suffix of the figure names of a k0 subset or a resolution other than ``coarse`` ('_075_1' for
     0.75, 1 at coarse; '_thesis_075_1' at thesis; '_thesis' for all four at thesis): such a page
     leaves the figures of the coarse full series (``docs/tunnel.md``) alone. Empty for that series."""
-    res = "" if str(resolution) == "coarse" else "_" + str(resolution).replace(".", "")
     k0 = "" if tuple(k0s) == K0 else "_" + "_".join(f"{k:g}".replace(".", "") for k in k0s)
-    return res + k0
+    return resolution_tag(resolution) + k0
+
+
+def resolution_tag(resolution) -> str:
+    """Figure-name suffix of a resolution other than ``coarse`` ('_thesis', '_15' for 1.5 m)."""
+    return "" if str(resolution) == "coarse" else "_" + str(resolution).replace(".", "")
 
 
 def geometric_mean(values):

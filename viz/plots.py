@@ -123,10 +123,9 @@ def wall_profile(folder, png=None):
     pos = np.abs((c["position_deg"] + 90.0) % 180.0 - 90.0)  # 0: sidewalls, 90: crown and invert
     s0 = s["s0_pa"]
     fig, ax = plt.subplots(figsize=(5.2, 3.8), dpi=150)
-    order = np.argsort(pos)
     ax.plot(pos, -c["tangential_model_pa"] / s0, "k.", ms=3, label="model (one zone)")
-    ax.plot(pos[order], -c["tangential_plate_pa"][order] / s0, "C0.", ms=2, label="finite plate (FE), same points")
-    ax.plot(pos[order], -c["tangential_kirsch_pa"][order] / s0, "C3.", ms=2, label="Kirsch (infinite plate)")
+    ax.plot(pos, -c["tangential_plate_pa"] / s0, "C0.", ms=2, label="finite plate (FE), same points")
+    ax.plot(pos, -c["tangential_kirsch_pa"] / s0, "C3.", ms=2, label="Kirsch (infinite plate)")
     ax.axhline(0.0, color="0.7", lw=0.6)
     ax.set_xlabel("position round the opening (deg; 0 sidewall, 90 crown)")
     ax.set_ylabel("hoop stress / s0 (compression positive)")
