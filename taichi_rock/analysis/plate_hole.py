@@ -122,12 +122,12 @@ class FinitePlateHole:
         tr = eps[0, 0] + eps[1, 1]
         sig = {"xx": 2 * mu * eps[0, 0] + lam * tr, "yy": 2 * mu * eps[1, 1] + lam * tr, "xy": 2 * mu * eps[0, 1]}
         db = ib.with_element(skfem.ElementDG(skfem.ElementTriP1()))
-        return mesh, db, {k: db.project(v) for k, v in sig.items()}
+        return db, {k: db.project(v) for k, v in sig.items()}
 
     def stress(self, points):
         """Stress tensors (n, 2, 2), tension positive, at points (n, 2) relative to the hole's centre
         (points closer to the centre than the wall are moved out onto it)."""
-        mesh, db, comp = self._field
+        db, comp = self._field
         pts = np.array(points, dtype=float).reshape(-1, 2)
         r = np.hypot(pts[:, 0], pts[:, 1])
         r_min = 0.5 * self.diameter * (1 + 1e-6)
