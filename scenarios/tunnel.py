@@ -5,11 +5,18 @@ Specimen (Sec. 5.3.1): a square plate ``width_m`` W0 = 50 mm with a central circ
 ``hole_diameter_m`` D0 = 12.5 mm, rock preset ``kirchberg``. The grains are graded: edge
 ``wall_grain_ratio`` x d1 at the opening wall, growing by ``grading`` m per m of distance from
 the wall up to the resolution's d1 (``coarse``: d1 = 4 mm, 0.5 mm at the wall). With
-``graded_stiffness`` (default) the contact stiffnesses kn, ks are multiplied by d1 / h(x), h the
-local grain edge (``geometry.graded_stiffness_scale``): with one kn (Pa/m) the fine ring would
-be softer than the rock (each grain boundary adds a compliance 1 / kn, and there are 1 / h of
-them per metre) and shed hoop stress, reading 0.89 x Kirsch at the thesis resolution's 0.135 mm
-wall grains (session 27; 1.07 with the scaling, the finite plate's concentration). Loading:
+``graded_stiffness`` (default) the contact stiffnesses kn, ks are multiplied by the local
+grain-boundary density over that of a uniform tessellation of edge d1
+(``geometry.graded_stiffness_scale``): with one kn (Pa/m) the fine ring would be softer than the
+rock (each grain boundary adds a compliance 1 / kn, and there are about 1 / h of them per metre)
+and shed hoop stress, reading 0.89 x Kirsch at the thesis resolution's 0.135 mm wall grains
+(session 27; 1.07 with the scaling, the finite plate's concentration). ``stiffness_grading``
+says how the density is known: ``joint-density`` (default since session 37) measures it on the
+tessellation; ``size-function`` (sessions 27-36) took d1 / h(x) from the grading asked for, which
+the Lloyd relaxation does not deliver (the wall cells come out larger), so the wall ring was
+stiffer than the rock: 1.12 x the finite plate's wall stress in Coconino sandstone at ``coarse``,
+whose contacts carry half its compliance, against 1.01-1.04 with uniform grains
+(docs/tunnel_elastic.md). Loading:
 pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
 the option; the model is tension positive), held constant; the bottom-centre node is held in
 x and y and the top-centre node in x (no rigid-body modes, no load carried: the pressures
@@ -172,6 +179,10 @@ class Tunnel(Scenario):
         "graded_stiffness": Option(True, "contact kn, ks x d1 / (local grain edge) in the graded ring, so that "
                                    "the modulus does not fall with the grain size (False: one kn, ks; the "
                                    "tunnel pages before session 27)"),
+        "stiffness_grading": Option("joint-density", "graded_stiffness: the local grain-boundary density "
+                                    "measured on the tessellation ('joint-density') or taken from the grading "
+                                    "asked for ('size-function', sessions 27-36)",
+                                    choices=geometry.grading.MEASURES),
         "kirsch_band_m": Option(0.0, "elastic check: zone centroids within this of the wall (0: 2 wall grains)",
                                 0, None, unit="m"),
         "load_increments": Option(10, "ramp: pressure increments, equilibrium after each", 1, None),
@@ -250,7 +261,7 @@ class Tunnel(Scenario):
         asm = geometry.assemble(spec, rock, tess, self.seed, d2)
         if self.opts["graded_stiffness"]:
             size, d1, _ = self.grading()
-            asm.sc_stiffness_scale = geometry.graded_stiffness_scale(asm, size, d1)
+            asm.sc_stiffness_scale = geometry.graded_stiffness_scale(asm, size, d1, self.opts["stiffness_grading"])
         return asm
 
     def set_boundary_stress(self, model, s0):

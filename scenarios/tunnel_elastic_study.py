@@ -21,15 +21,25 @@ import numpy as np
 
 from taichi_rock.sweep import RunSpec, run_sweep
 
-from .tunnel_series import K0, parse_k0, resolution_tag
+from .base import series_options
+from .tunnel import Tunnel
+from .tunnel_series import K0, parse_k0, resolution_tag, stiffness_note
 
 PLACES = ("sidewall", "crown")
 
 
-def specs(k0s, seeds, resolution="coarse"):
-    return [RunSpec("tunnel", rock="kirchberg", seed=s, resolution=resolution,
-                    options={"k0": k0, "mode": "elastic"}, name=f"elastic_k0_{k0:g}_s{s}")
+def specs(k0s, seeds, resolution="coarse", rock="kirchberg", options=None):
+    return [RunSpec("tunnel", rock=rock, seed=s, resolution=resolution,
+                    options={**(options or {}), "k0": k0, "mode": "elastic"}, name=f"elastic_k0_{k0:g}_s{s}")
             for k0 in k0s for s in range(seeds)]
+
+
+def figure_tag(a) -> str:
+    """Figure-name suffix of a rock other than Kirchberg II, a resolution other than coarse and the
+    ``--set`` options ('_coconino_stiffness_grading_size-function'), so variants leave the default
+    page's figures alone."""
+    tag = resolution_tag(a.resolution) + ("" if a.rock == "kirchberg" else "_" + a.rock)
+    return tag + "".join("_" + str(it).replace("=", "_").replace(".", "") for it in a.set)
 
 
 def ratios(rows, key):
@@ -62,15 +72,21 @@ def _cell(st):
     return f"{st['mean']:.3f} +- {st['sd']:.3f} ({st['min']:.3f}-{st['max']:.3f}); {st['within_10pct']} of {st['n']}"
 
 
-def write_doc(doc, stats, pictures, a, wall_s):
+def write_doc(doc, stats, pictures, a, wall_s, grading):
+    rock_arg = "" if a.rock == "kirchberg" else f" --rock {a.rock}"
+    sets = "".join(f" --set {it}" for it in a.set)
+    k0s = parse_k0(a.k0)
+    study_arg = rock_arg + ("" if k0s == K0 else f" --k0 {','.join(f'{k:g}' for k in k0s)}")
     lines = [
         "# Tunnel: the elastic stage against Kirsch and against the finite plate (thesis Sec. 5.3)", "",
-        f"Regenerate with `python -m scenarios.tunnel_elastic_study --seeds {a.seeds} --resolution {a.resolution} "
-        f"--out {a.out} --doc {a.doc}` ({a.seeds * len(stats)} runs; "
-        f"their own wall times add up to {wall_s:.0f} s on this 2-core machine, two Dask workers at once). "
-        "Each run is `taichi-rock run tunnel --set mode=elastic --set k0=K0 --seed S`: the unbreakable copy of "
-        "the model (Kirchberg II, every contact strength 1e12 Pa, stiffnesses unchanged) loaded to s0 = 60 MPa, "
-        "k0 s0 and relaxed, no damage.", "",
+        f"Regenerate with `python -m scenarios.tunnel_elastic_study --seeds {a.seeds} --resolution {a.resolution}"
+        f"{study_arg}{sets} --out {a.out} --doc {a.doc}` ({a.seeds * len(stats)} runs; "
+        f"their own wall times add up to {wall_s:.0f} s on this 2-core machine, {a.workers} Dask worker(s) at once "
+        "and other jobs beside them). "
+        f"Each run is `taichi-rock run tunnel{rock_arg}{sets} --set mode=elastic --set k0=K0 --seed S`: the "
+        f"unbreakable copy of the model ({a.rock}, every contact strength 1e12 Pa, stiffnesses unchanged) "
+        "loaded to s0 = 60 MPa, k0 s0 and relaxed, no damage. Contact stiffnesses in the graded ring: "
+        f"{grading}.", "",
         "Kirsch's solution is for an infinite plate. The thesis's plate is W0 = 4 D0, and a correct continuum "
         "of that plate differs from Kirsch: the column *finite plate / Kirsch* is that plate's elastic answer "
         "(`taichi_rock.analysis.plate_hole`: scikit-fem, quadratic triangles, checked in "
@@ -104,10 +120,15 @@ def main(argv=None):
     p.add_argument("--out", default="results/tunnel_elastic")
     p.add_argument("--doc", default="docs/tunnel_elastic.md")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--rock", default="kirchberg", help="rock preset (default: the thesis's Kirchberg II)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a tunnel option for every run (e.g. stiffness_grading=size-function)")
     a = p.parse_args(argv)
+    fixed = {"k0": "the study sets k0 (use --k0)", "mode": "the study runs mode elastic"}
+    options = series_options(Tunnel, a.set, fixed)
     k0s = parse_k0(a.k0)
     out, doc = pathlib.Path(a.out), pathlib.Path(a.doc)
-    runs = specs(k0s, a.seeds, a.resolution)
+    runs = specs(k0s, a.seeds, a.resolution, a.rock, options)
     rows = run_sweep(runs, n_workers=a.workers, out_root=out, table=str(out / "runs.csv"))
     bad = [r for r in rows if r["status"] == "failed"]
     if bad:
@@ -120,12 +141,12 @@ def main(argv=None):
     for k0 in (0.25, 1.0):
         if k0 in k0s:
             src = wall_profile(out / f"elastic_k0_{k0:g}_s0")
-            dst = figs / f"tunnel_elastic_profile{resolution_tag(a.resolution)}_k0_{k0:g}.png".replace("0.25", "025")
+            dst = figs / f"tunnel_elastic_profile{figure_tag(a)}_k0_{k0:g}.png".replace("0.25", "025")
             dst.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(src, dst)
             pictures[k0] = str(dst.relative_to(doc.parent))
     wall_s = sum(float(r.get("wall_time_s") or 0.0) for r in rows)
-    write_doc(doc, stats, pictures, a, wall_s)
+    write_doc(doc, stats, pictures, a, wall_s, stiffness_note(rows[0]))
     doc.with_suffix(".json").write_text(json.dumps({f"{k:g}": v for k, v in stats.items()}, indent=1))
     print(f"wrote {doc} ({len(runs)} runs)")
 

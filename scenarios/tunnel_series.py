@@ -301,8 +301,15 @@ def safety_predicts_lifetime_section(table, srm) -> list[str]:
 
 def stiffness_note(run) -> str:
     """How the run's contact stiffness was set in the graded ring round the opening."""
-    if run.get("options", {}).get("graded_stiffness", False):
-        return "contact stiffnesses x d1 / h in the graded ring (`graded_stiffness`, the default since session 27)"
+    opts = run.get("options", {})
+    if opts.get("graded_stiffness", False):
+        if opts.get("stiffness_grading", "size-function") == "joint-density":
+            return ("contact stiffnesses x the grain-boundary density measured on the tessellation over that of "
+                    "uniform grains of edge d1 in the graded ring (`graded_stiffness`, the default since session 27; "
+                    "`stiffness_grading=joint-density`, the default since session 37)")
+        return ("contact stiffnesses x d1 / h in the graded ring, h the grain edge asked for (`graded_stiffness`, "
+                "the default since session 27; `stiffness_grading=size-function`, sessions 27-36: the wall ring "
+                "comes out stiffer than the rock, `--set stiffness_grading=size-function` reproduces it)")
     return ("one contact stiffness throughout (`graded_stiffness` off, or a run made before session 27; the fine "
             "wall ring is softer than the rock: `--set graded_stiffness=false` reproduces it)")
 
@@ -376,6 +383,33 @@ discussion are in `docs/tunnel.md`.
 
 NOTES = """## What the lifetimes mean
 
+- **Since session 37 the graded ring's contact stiffness follows the grains that were made
+  (`stiffness_grading=joint-density`).** Sessions 27-36 scaled kn, ks by d1 / h, h the grain edge
+  the grading asked for; the density-weighted Lloyd relaxation does not deliver that grading (at
+  `coarse` the cells next to the wall come out larger than asked, those further out smaller), so
+  the wall ring was stiffer than its grains needed. The scale is now the grain-boundary length per
+  unit area measured on the tessellation over that of uniform grains of edge d1
+  (`taichi_rock/geometry/grading.py`). In Kirchberg II, whose contacts are 12 x stiffer than its
+  grains, the wall stresses moved by 0.5 % ([tunnel_elastic.md](tunnel_elastic.md)); in Coconino
+  sandstone, whose contacts carry half its compliance, the wall read 1.08-1.12 x the finite plate
+  and now 1.00-1.03, as uniform grains do ([tunnel_elastic_coconino.md](tunnel_elastic_coconino.md)).
+  The tables above are the new model (all 100 runs rerun, 7,618 s of run walls). What changed:
+  - **Lifetime, 0.75 -> 1: from a tie to a fall.** It falls in 10 of 12 seeds (p = 0.019; d1 / h:
+    9 of 12, p = 0.073). Geometric means 1.3e5, 8.2e22, 2.0e26, 5.1e25 s for k0 = 0, 0.25, 0.75, 1
+    (d1 / h: 1.6e7, 8.0e22, 1.2e26, 3.6e25 s). Single seeds move by a median 0.17-0.74 orders of
+    magnitude, at most 0.5-1.1 at k0 = 0.25 and 0.75, 4.6 at k0 = 1 (seed 0: 2.7e24 -> 1.1e29 s)
+    and 13.8 at k0 = 0 (seed 7: 9.4e7 -> 1.4e-6 s, 8 creep steps: its crown cracks on loading).
+    The rises from 0 to 0.25 and from 0.25 to 0.75 stay 12 of 12.
+  - **Strength reduction: unchanged in the mean.** Factors of safety 1.24, 3.10, 5.41, 5.28 (d1 / h:
+    1.24, 3.10, 5.50, 5.22); 0.75 -> 1 still a tie (9 of 12 fall, p = 0.073; d1 / h: 8 of 12). Over
+    the 48 pairs the factor ranks the lifetimes with Spearman +0.92 (d1 / h: +0.94).
+  - **The patterns: unchanged.** Tension share of the failed length 0.63 at k0 = 0 and 0.19 at
+    k0 = 1, within 30 deg of vertical 0.58 and 0.34 (d1 / h: 0.63, 0.19; 0.59, 0.34).
+  - The time-independent test at k0 = 0: collapse at s0 = 79.5 MPa (d1 / h: 81 MPa).
+
+  The bullets below were written for the d1 / h model (sessions 27-36); their figures are that
+  model's (`--set stiffness_grading=size-function` reproduces them), and "the tables above" in them
+  means the tables of those sessions.
 - **Since session 27 the contact stiffness follows the grain size (`graded_stiffness`).** The
   grains are graded round the opening (0.5 mm at the wall at `coarse`, 0.135 mm at `thesis`, d1 =
   4 mm and 1.08 mm away from it). With one contact stiffness kn (Pa/m) every grain boundary adds a

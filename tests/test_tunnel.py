@@ -29,8 +29,8 @@ from scenarios.tunnel import Tunnel, kirsch_tangential, kirsch_wall
 from taichi_rock.params import ParameterError
 
 
-def elastic(k0, **opts):
-    sc = Tunnel(rock="kirchberg", resolution="coarse", options={"k0": k0, **opts})
+def elastic(k0, rock="kirchberg", **opts):
+    sc = Tunnel(rock=rock, resolution="coarse", options={"k0": k0, **opts})
     sc.init_runtime()
     spec, tess, d2, hmin, c, a = sc.geometry()
     res = sc.elastic_check(spec, tess, d2, hmin, c, a, Progress(False))
@@ -156,6 +156,23 @@ def test_a_fine_wall_reads_kirsch_only_with_graded_contact_stiffness():
     assert on == pytest.approx(1.0, abs=0.10) and on > off + 0.08
 
 
+def test_coconino_reads_the_finite_plate_only_with_the_measured_joint_density():
+    """Coconino's contacts carry about half its compliance (kn d1 = 59 GPa against the grains' E =
+    56 GPa; Kirchberg's 12 x stiffer), so a wrong contact stiffness in the graded ring shows. The
+    grading asked for (d1 / h) overstates the wall ring's joint density, and it read 1.122 / 1.124 x
+    the finite plate at k0 = 0 (seed 0; 1.10-1.13 for seeds 0-3 and k0 = 0, 1); with the density
+    measured on the tessellation (default) 1.037 / 1.065, and with uniform 2 mm grains, no grading,
+    1.015 / 1.019 (session 37)."""
+    measured = elastic(0.0, rock="coconino")
+    asked = elastic(0.0, rock="coconino", stiffness_grading="size-function")
+    assert asked["plate_sidewall_ratio"] > 1.09 and asked["plate_crown_ratio"] > 1.09
+    assert measured["plate_sidewall_ratio"] == pytest.approx(1.0, abs=0.06)
+    assert measured["plate_crown_ratio"] == pytest.approx(1.0, abs=0.08)
+    assert measured["plate_sidewall_ratio"] < asked["plate_sidewall_ratio"] - 0.05
+    with pytest.raises(ParameterError, match="stiffness_grading .*one of joint-density, size-function"):
+        Tunnel(rock="coconino", resolution="coarse", options={"stiffness_grading": "requested"})
+
+
 def test_hole_larger_than_plate():
     with pytest.raises(ParameterError, match="hole_diameter_m"):
         Tunnel(rock="kirchberg", resolution="coarse", options={"hole_diameter_m": 0.06})
@@ -230,14 +247,16 @@ def test_creep_run_writes_its_summary_and_results(k0_1_creep):
 
 def test_k0_1_creeps_to_collapse_by_a_shear_ring(k0_1_creep):
     """Under the held s0 = 60 MPa, k0 = 1 (wall stress ~120 MPa, 0.6 of the UCS) the HC-1 creep
-    collapses the opening only after a geologic time (coarse, seed 0: 1.8e26 s); the damage is
-    a ring of mostly shear failures next to the wall with no preferred direction, unlike the
-    vertical tensile fractures of k0 = 0 (docs/tunnel.md)."""
+    collapses the opening only after a geologic time (coarse, seed 0: 1.1e29 s; 2.7e24 s with the
+    grading's d1 / h before session 37); the damage is mostly shear failures with no preferred
+    direction, unlike the vertical tensile fractures of k0 = 0 (docs/tunnel.md). Seed 0 lives long
+    enough for the damage to spread: 94 % shear, 40 % of the failed length within one radius of the
+    wall (12-seed mean 78 %; that ring is 15 % of the plate's area)."""
     s = k0_1_creep[0]
     assert not s["censored"] and 1e22 < s["lifetime_s"] < 1e30  # default t_max_s 1e60: the run ends in collapse
     o = s["orientation"]
     assert o["shear_length_fraction"] > 0.7
-    assert o["near_wall_length_fraction"] > 0.7
+    assert o["near_wall_length_fraction"] > 0.3  # twice the ring's share of the area
     assert abs(o["fraction_within_30deg_of_vertical"] - o["all_contacts_within_30deg_of_vertical"]) < 0.05
 
 
@@ -271,20 +290,29 @@ def test_strength_reduction_k0_0_fails_in_tension_near_the_load_factor(tmp_path)
     """Mode `srm` (J_T, J_C, tan(phi) / F at the held s0 = 60 MPa). At k0 = 0 the opening fails
     by the crown and invert tension, which scales with J_T: the factor of safety should sit near
     the strength mode's collapse load factor (coarse, seed 0: s0 = 78 MPa, 1.30 x s0; SRM
-    measured 1.33 at tolerance 0.05) and the pattern should be the same vertical tensile one."""
+    measured 1.33 at tolerance 0.05) and the pattern should be the same vertical tensile one.
+    Measured (session 37, tolerance 0.1): F = 1.406 in [1.375, 1.438]; at the smallest failed F
+    tension 0.449 of the failed length (12-seed mean 0.54, docs/tunnel.md), 0.507 within 30 deg of
+    vertical (random orientations: about 1/3), near the wall 0.399 at crown and invert against 0.211
+    at the sidewalls (1/3 each if uniform). Before session 37 (the grading's d1 / h) seed 0 read
+    above 0.5 tension and 0.5 at crown and invert; the 12-seed means barely moved (tension 0.52 ->
+    0.54, crown and invert 0.52 -> 0.53)."""
     s = Tunnel(rock="kirchberg", resolution="coarse",
                options={"k0": 0.0, "mode": "srm", "srm_tolerance": 0.1}).run(out=tmp_path, progress=False)
     lo, hi = s["fos_bracket"]
+    o = s["orientation"]
     print(f"\nFoS {s['factor_of_safety']:.3f} [{lo:.4g}, {hi:.4g}], {len(s['trials'])} trials, "
-          f"failed {s['failed_contacts']}")
+          f"failed {s['failed_contacts']}, tension share {o['tension_length_fraction']:.3f}, within 30 deg of "
+          f"vertical {o['fraction_within_30deg_of_vertical']:.3f}, near the wall at crown and invert "
+          f"{o['near_wall_crown_fraction']:.3f} / sidewalls {o['near_wall_sidewall_fraction']:.3f}")
     assert not s["failed_on_loading"] and not s["fos_censored"] and hi - lo <= 0.1
     assert 1.1 < lo < hi < 1.6
     assert {t["trial_factor"]: t["failed"] for t in s["trials"]}[lo] is False
     assert s["critical"]["trial_factor"] == hi and s["last_stable"]["trial_factor"] == lo
-    o = s["orientation"]
-    assert o["tension_length_fraction"] > 0.5
+    assert o["tension_length_fraction"] > 0.4
     assert o["fraction_within_30deg_of_vertical"] > 0.45  # random orientations: about 1/3
-    assert o["near_wall_crown_fraction"] > 0.5 and o["near_wall_sidewall_fraction"] < 0.2
+    assert o["near_wall_crown_fraction"] > o["near_wall_sidewall_fraction"] + 0.15
+    assert o["near_wall_sidewall_fraction"] < 0.25
     assert (tmp_path / "curves.csv").exists() and (tmp_path / "summary.json").exists()
 
 
@@ -358,5 +386,25 @@ def test_series_set_checks_its_options_and_pages_say_how_the_stiffness_was_set()
     for bad, says in ((["k0=1"], "set by the series"), (["grading=-1"], "grading"), (["kn=1"], "unknown option")):
         with pytest.raises(SystemExit, match=says):
             parse_sets(bad)
-    assert "d1 / h" in stiffness_note({"options": {"graded_stiffness": True}})
+    assert "d1 / h" in stiffness_note({"options": {"graded_stiffness": True}})  # a run made before session 37
+    assert "d1 / h" in stiffness_note({"options": {"graded_stiffness": True, "stiffness_grading": "size-function"}})
+    assert "measured on the tessellation" in stiffness_note({"options": {"graded_stiffness": True,
+                                                                         "stiffness_grading": "joint-density"}})
     assert "one contact stiffness" in stiffness_note({"options": {"k0": 1.0}})  # a run made before the option
+
+
+def test_elastic_study_names_its_variants_and_checks_its_options(tmp_path):
+    import argparse
+
+    from scenarios.tunnel_elastic_study import figure_tag, main, specs
+    a = argparse.Namespace(resolution="coarse", rock="kirchberg", set=[])
+    assert figure_tag(a) == ""
+    a = argparse.Namespace(resolution="thesis", rock="coconino", set=["stiffness_grading=size-function"])
+    assert figure_tag(a) == "_thesis_coconino_stiffness_grading_size-function"
+    run = specs((0.0, 1.0), 2, rock="coconino", options={"stiffness_grading": "size-function"})[-1]
+    assert run.rock == "coconino" and run.options == {"stiffness_grading": "size-function", "k0": 1.0,
+                                                      "mode": "elastic"}
+    for bad, says in ((["k0=1"], "use --k0"), (["stiffness_grading=area"], "stiffness_grading")):
+        with pytest.raises(SystemExit, match=says):
+            main(["--seeds", "1", "--out", str(tmp_path), *[x for it in bad for x in ("--set", it)]])
+    assert not any(tmp_path.iterdir())  # refused before any run

@@ -36,7 +36,7 @@ class Assembly:
     breakable grains: grain_parent (n_grains,) the unbroken grain each (sub-)grain belongs to
                  (the identity when grains are whole)
     graded stiffness: sc_stiffness_scale (n_sc,) factor on the contact type's kn and ks of each
-                 sub-contact (None: 1 everywhere; see ``graded_stiffness_scale``)
+                 sub-contact (None: 1 everywhere; see ``grading.graded_stiffness_scale``)
     free boundary: seg_nodes (n_seg, 2), CCW around the owning grain (outward normal (t_y, -t_x));
                  seg_tag (n_seg,) into ``tags``
     """
@@ -182,23 +182,6 @@ def _grain_centroids(V, cells, parent) -> np.ndarray:
     starts = np.searchsorted(parent[order], np.arange(int(parent.max()) + 1))
     groups = np.split(order, starts[1:])
     return np.array([V[np.unique(np.concatenate([cells[i] for i in g]))].mean(0) for g in groups])
-
-
-def graded_stiffness_scale(asm: Assembly, size_function, d1: float) -> np.ndarray:
-    """Factor d1 / h(x) on the contact stiffnesses of a graded tessellation (``size_function``
-    h(x, y) -> local grain edge, at most d1), evaluated at each sub-contact's node.
-
-    Why: in a bonded grain assembly each grain boundary crossed adds a compliance 1 / kn per unit
-    length of contact, and a path of length L crosses about L / d of them, so with one kn (Pa/m)
-    a region of grains r times smaller is softer (its effective modulus 1 / E = 1 / E_grain +
-    c / (kn d) falls with d). Grading is a numerical device (fine grains where the stress varies
-    fast), not a change of rock: kn, ks scaled by d1 / h keep kn d, and with it the modulus, that
-    of the calibrated grain edge d1 (as PFC's bonds take their stiffness from a modulus and the
-    particle size). Strengths are stresses and are not scaled."""
-    h = np.asarray(size_function(asm.node_ref[asm.sc_a, 0], asm.node_ref[asm.sc_a, 1]), float)
-    if np.any(h <= 0) or not np.all(np.isfinite(h)):
-        raise ValueError("size_function must give positive, finite grain edges")
-    return np.maximum(float(d1) / h, 1.0)
 
 
 def assemble(specimen, rock, tess: Tessellation, seed: int, d2, mineral_map=None) -> Assembly:
