@@ -317,6 +317,9 @@ add(S, "tunnel strength reduction starting above its largest factor (`srm_f_star
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"mode": "srm", "srm_f_start": 8,
                                                                      "srm_f_max": 4}),
     r"option srm_f_start = 8 is outside its valid range \(1, srm_f_max = 4\]")
+add(S, "tunnel graded stiffness from an unknown measure (`stiffness_grading = 'area'`)",
+    lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"stiffness_grading": "area"}),
+    r"option stiffness_grading = 'area' must be one of joint-density, size-function")
 add(S, "tunnel stress ratio `k0 = 1.5`",
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 1.5}),
     r"option k0 = 1\.5 is outside its valid range \[0, 1\]")
