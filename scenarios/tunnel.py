@@ -15,7 +15,7 @@ says how the density is known: ``joint-density`` (default since session 37) meas
 tessellation; ``size-function`` (sessions 27-36) took d1 / h(x) from the grading asked for, which
 the Lloyd relaxation does not deliver (the wall cells come out larger), so the wall ring was
 stiffer than the rock: 1.12 x the finite plate's wall stress in Coconino sandstone at ``coarse``,
-whose contacts carry half its compliance, against 1.01-1.04 with uniform grains
+whose contacts are only 2.1 x stiffer than its grains there (kn x 4 mm against E), against 1.01-1.04 with uniform grains
 (docs/tunnel_elastic.md). Loading:
 pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
 the option; the model is tension positive), held constant; the bottom-centre node is held in

@@ -389,9 +389,10 @@ NOTES = """## What the lifetimes mean
   `coarse` the cells next to the wall come out larger than asked, those further out smaller), so
   the wall ring was stiffer than its grains needed. The scale is now the grain-boundary length per
   unit area measured on the tessellation over that of uniform grains of edge d1
-  (`taichi_rock/geometry/grading.py`). In Kirchberg II, whose contacts are 12 x stiffer than its
-  grains, the wall stresses moved by 0.5 % ([tunnel_elastic.md](tunnel_elastic.md)); in Coconino
-  sandstone, whose contacts carry half its compliance, the wall read 1.08-1.12 x the finite plate
+  (`taichi_rock/geometry/grading.py`). In Kirchberg II, whose contacts are 44 x stiffer than its
+  grains at `coarse` (kn x 4 mm against E), the wall stresses moved by 0.2-0.9 %
+  ([tunnel_elastic.md](tunnel_elastic.md)); in Coconino sandstone, whose contacts are only 2.1 x
+  stiffer, the wall read 1.08-1.12 x the finite plate
   and now 1.00-1.03, as uniform grains do ([tunnel_elastic_coconino.md](tunnel_elastic_coconino.md)).
   The tables above are the new model (all 100 runs rerun, 7,618 s of run walls). What changed:
   - **Lifetime, 0.75 -> 1: from a tie to a fall.** It falls in 10 of 12 seeds (p = 0.019; d1 / h:

@@ -157,8 +157,8 @@ def test_a_fine_wall_reads_kirsch_only_with_graded_contact_stiffness():
 
 
 def test_coconino_reads_the_finite_plate_only_with_the_measured_joint_density():
-    """Coconino's contacts carry about half its compliance (kn d1 = 59 GPa against the grains' E =
-    56 GPa; Kirchberg's 12 x stiffer), so a wrong contact stiffness in the graded ring shows. The
+    """Coconino's contacts are only 2.1 x stiffer than its grains at coarse (kn x 4 mm = 119 GPa
+    against E = 56 GPa; Kirchberg's 44 x), so a wrong contact stiffness in the graded ring shows. The
     grading asked for (d1 / h) overstates the wall ring's joint density, and it read 1.122 / 1.124 x
     the finite plate at k0 = 0 (seed 0; 1.10-1.13 for seeds 0-3 and k0 = 0, 1); with the density
     measured on the tessellation (default) 1.037 / 1.065, and with uniform 2 mm grains, no grading,
