@@ -15,8 +15,8 @@ says how the density is known: ``joint-density`` (default since session 37) meas
 tessellation; ``size-function`` (sessions 27-36) took d1 / h(x) from the grading asked for, which
 the Lloyd relaxation does not deliver (the wall cells come out larger), so the wall ring was
 stiffer than the rock: 1.12 x the finite plate's wall stress in Coconino sandstone at ``coarse``,
-whose contacts are only 2.1 x stiffer than its grains there (kn x 4 mm against E), against 1.01-1.04 with uniform grains
-(docs/tunnel_elastic.md). Loading:
+whose contacts are only 2.1 x stiffer than its grains there (kn x 4 mm against E), against
+1.01-1.04 with uniform grains (docs/tunnel_elastic_coconino*.md). Loading:
 pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
 the option; the model is tension positive), held constant; the bottom-centre node is held in
 x and y and the top-centre node in x (no rigid-body modes, no load carried: the pressures
@@ -176,9 +176,9 @@ class Tunnel(Scenario):
         "wall_grain_ratio": Option(0.125, "grain edge at the opening wall / d1 of the resolution", 0, 1,
                                    lo_open=True),
         "grading": Option(0.15, "growth of the grain edge per distance from the wall (m/m)", 0, None),
-        "graded_stiffness": Option(True, "contact kn, ks x d1 / (local grain edge) in the graded ring, so that "
-                                   "the modulus does not fall with the grain size (False: one kn, ks; the "
-                                   "tunnel pages before session 27)"),
+        "graded_stiffness": Option(True, "contact kn, ks x the local grain-boundary density over d1's in the "
+                                   "graded ring (see stiffness_grading), so that the modulus does not fall with "
+                                   "the grain size (False: one kn, ks; the tunnel pages before session 27)"),
         "stiffness_grading": Option("joint-density", "graded_stiffness: the local grain-boundary density "
                                     "measured on the tessellation ('joint-density') or taken from the grading "
                                     "asked for ('size-function', sessions 27-36)",

@@ -14,10 +14,11 @@ Two ways to know rho:
 - ``joint-density`` (the default since session 37): measured on the tessellation, each grain's
   boundary length over its area, averaged over the grain and its neighbours.
 - ``size-function`` (sessions 27-36): from the size function that was asked for, rho / rho1 =
-  d1 / h(x). The density-weighted Lloyd relaxation does not deliver that grading (a centroidal
-  Voronoi tessellation's cells grow as density^(-1/4), not ^(-1/2)): round the tunnel at
-  ``coarse`` the cells next to the wall are larger than asked for and those away from it smaller,
-  so the wall ring came out stiffer than the rock. Docs/tunnel_elastic.md quotes what it did.
+  d1 / h(x). The density-weighted Lloyd relaxation does not deliver that grading (likely because a
+  converged centroidal Voronoi tessellation's cells grow as density^(-1/4), not ^(-1/2); not
+  measured): round the tunnel at ``coarse`` the cells next to the wall are larger than asked for
+  and those away from it smaller, so the wall ring came out stiffer than the rock
+  (docs/tunnel_elastic_coconino_size_function.md against docs/tunnel_elastic_coconino.md).
 
 Strengths are stresses and are not scaled. NumPy only.
 """
@@ -32,11 +33,10 @@ from .topology import Tessellation
 MEASURES = ("joint-density", "size-function")
 
 
-def grain_joint_density(tess: Tessellation, smooth: bool = True) -> np.ndarray:
-    """Grain-boundary length per unit area (1/m) of each cell: half of every interior edge it shares
-    with another grain, over its area. With ``smooth`` the ratio of the sums over the grain and the
-    grains it touches (a local mean that a single odd cell does not dominate). Cells cut into
-    sub-grains (``tess.parent``) are measured as their whole grains, the chords not counted."""
+def _areas_and_boundaries(tess: Tessellation):
+    """(owner, A, L, a, b): the grain of each cell (``tess.parent`` or the cell itself), each grain's
+    area A and half of its boundary length L shared with other grains, and the grain pairs (a, b)
+    of those shared edges."""
     areas = tess.cell_areas()
     inner, _ = tess.edges()
     owner = np.arange(len(areas)) if tess.parent is None else np.asarray(tess.parent)
@@ -47,6 +47,15 @@ def grain_joint_density(tess: Tessellation, smooth: bool = True) -> np.ndarray:
     a, b = a[keep], b[keep]
     length = np.linalg.norm(tess.vertices[inner[keep, 0]] - tess.vertices[inner[keep, 1]], axis=1)
     L = 0.5 * (np.bincount(a, length, G) + np.bincount(b, length, G))
+    return owner, A, L, a, b
+
+
+def grain_joint_density(tess: Tessellation, smooth: bool = True) -> np.ndarray:
+    """Grain-boundary length per unit area (1/m) of each cell: half of every interior edge it shares
+    with another grain, over its area. With ``smooth`` the ratio of the sums over the grain and the
+    grains it touches (a local mean that a single odd cell does not dominate). Cells cut into
+    sub-grains (``tess.parent``) are measured as their whole grains, the chords not counted."""
+    owner, A, L, a, b = _areas_and_boundaries(tess)
     if smooth:
         pairs = np.unique(np.sort(np.column_stack([a, b]), 1), axis=0)
         An, Ln = A.copy(), L.copy()
@@ -68,15 +77,10 @@ def uniform_joint_density() -> float:
     from .shapes import rectangle
     d1, n = 1e-3, 16
     tess = tessellate(rectangle(n * d1, n * d1), d1, 0)
-    V = tess.vertices
-    cen = np.array([V[c].mean(0) for c in tess.cells])
+    cen = np.array([tess.vertices[c].mean(0) for c in tess.cells])
     inner = np.minimum(cen, n * d1 - cen).min(1) > 3 * d1
-    areas = tess.cell_areas()
-    edges, _ = tess.edges()
-    length = np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=1)
-    G = len(areas)
-    L = 0.5 * (np.bincount(edges[:, 2], length, G) + np.bincount(edges[:, 3], length, G))
-    return float(L[inner].sum() / areas[inner].sum() * d1)
+    _, A, L, _, _ = _areas_and_boundaries(tess)
+    return float(L[inner].sum() / A[inner].sum() * d1)
 
 
 def graded_stiffness_scale(asm, size_function, d1: float, measure: str = "joint-density") -> np.ndarray:
