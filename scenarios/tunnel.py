@@ -20,7 +20,11 @@ whose contacts are only 2.1 x stiffer than its grains there (kn x 4 mm against E
 pressure s0 = ``s0_pa`` on top and bottom, k0 s0 on left and right (compression positive in
 the option; the model is tension positive), held constant; the bottom-centre node is held in
 x and y and the top-centre node in x (no rigid-body modes, no load carried: the pressures
-balance).
+balance). ``boundary = kirsch`` loads the four sides instead by the tractions of Kirsch's
+infinite-plate field for s0, k0 s0 (``taichi_rock.analysis.kirsch``, normal and shear,
+segment by segment: ``taichi_rock.loading.segment_loads``): the plate is then a cut-out of
+an infinite plate, Kirsch's field is its exact elastic answer, and the elastic check's finite
+plate reference is Kirsch's field itself (docs/tunnel_elastic_kirsch.md).
 
 Stages:
 
@@ -78,9 +82,10 @@ import numpy as np
 from taichi_rock import checkpoint, geometry, vtu
 from taichi_rock.analysis.creep_stages import creep_stages, damage_index
 from taichi_rock.analysis.failure_modes import orientation_histogram
+from taichi_rock.analysis.kirsch import kirsch_polar, kirsch_stress
 from taichi_rock.analysis.plate_hole import unit_plate
 from taichi_rock.creep import Creep, law_from_preset
-from taichi_rock.loading import Loading
+from taichi_rock.loading import Loading, segment_loads
 from taichi_rock.model import Model
 from taichi_rock.params import ParameterError
 from taichi_rock.solver import Solver
@@ -90,6 +95,8 @@ from .base import Option, Progress, Scenario
 from .creep import CreepCheckpoints, creep_to_failure, relax_or_run_away
 
 UNBREAKABLE_PA = 1e12
+BOUNDARIES = ("uniform", "kirsch")
+OUTER = ("top", "bottom", "left", "right")
 
 
 # ------------------------------------------------------------------ Kirsch (shared with the tests)
@@ -97,12 +104,8 @@ def kirsch_tangential(xy, centre, radius, s0, k0):
     """Kirsch tangential stress (Pa, tension positive) at points ``xy`` of an infinite plate
     with a hole of ``radius`` at ``centre`` under vertical compression s0, horizontal k0 s0.
     Returns (sigma_tt, r, theta)."""
-    rel = np.asarray(xy, float) - np.asarray(centre, float)
-    r = np.hypot(rel[:, 0], rel[:, 1])
-    th = np.arctan2(rel[:, 1], rel[:, 0])
-    P, Q = 0.5 * (-k0 * s0 - s0), 0.5 * (-k0 * s0 + s0)
-    q2 = (radius / r) ** 2
-    return P * (1 + q2) - Q * (1 + 3 * q2 * q2) * np.cos(2 * th), r, th
+    _, s_tt, _, r, th = kirsch_polar(np.asarray(xy, float) - np.asarray(centre, float), radius, s0, k0)
+    return s_tt, r, th
 
 
 def kirsch_wall(s0, k0, where):
@@ -183,6 +186,10 @@ class Tunnel(Scenario):
                                     "measured on the tessellation ('joint-density') or taken from the grading "
                                     "asked for ('size-function', sessions 27-36)",
                                     choices=geometry.grading.MEASURES),
+        "boundary": Option("uniform", "outer boundary loads: 'uniform' pressures s0 and k0 s0 (the thesis), or "
+                           "'kirsch': the tractions of Kirsch's infinite-plate field at each boundary segment "
+                           "(the plate cut out of an infinite plate under s0, k0 s0: Kirsch is then its exact "
+                           "elastic answer)", choices=BOUNDARIES),
         "kirsch_band_m": Option(0.0, "elastic check: zone centroids within this of the wall (0: 2 wall grains)",
                                 0, None, unit="m"),
         "load_increments": Option(10, "ramp: pressure increments, equilibrium after each", 1, None),
@@ -265,9 +272,17 @@ class Tunnel(Scenario):
         return asm
 
     def set_boundary_stress(self, model, s0):
-        """Vertical boundary pressure s0 on top and bottom, k0 s0 on left and right."""
-        k0 = self.opts["k0"]
-        for tag, p in (("top", s0), ("bottom", s0), ("left", k0 * s0), ("right", k0 * s0)):
+        """Boundary ``uniform``: pressure s0 on top and bottom, k0 s0 on left and right. Boundary
+        ``kirsch``: on the same four sides the tractions of Kirsch's field for s0, k0 s0
+        (``loading.segment_loads``; shear tractions included)."""
+        o = self.opts
+        k0 = o["k0"]
+        if o["boundary"] == "kirsch":
+            centre, radius = 0.5 * o["width_m"], 0.5 * o["hole_diameter_m"]
+            model.set_segment_loads(*segment_loads(
+                model.assembly, lambda x: kirsch_stress(x - centre, radius, s0, k0), OUTER))
+            return
+        for tag, p in zip(OUTER, (s0, s0, k0 * s0, k0 * s0)):
             model.set_pressure(tag, p)
 
     def loading(self, asm, c, fraction):
@@ -276,6 +291,8 @@ class Tunnel(Scenario):
         bot, top = asm.nodes_tagged("bottom"), asm.nodes_tagged("top")
         fixed = {int(bot[np.argmin(np.abs(xy[bot, 0] - c[0]))]): 3, int(top[np.argmin(np.abs(xy[top, 0] - c[0]))]): 1}
         s0, k0 = o["s0_pa"] * fraction, o["k0"]
+        if o["boundary"] == "kirsch":  # set_boundary_stress loads the model once it is built
+            s0 = 0.0
         return Loading(pressures={"top": s0, "bottom": s0, "left": k0 * s0, "right": k0 * s0}, fixed=fixed)
 
     def elastic_check(self, spec, tess, d2, hmin, c, a, prog, keep_state=False):
@@ -286,6 +303,7 @@ class Tunnel(Scenario):
         el = self.rock.with_contact(tensile_strength_pa=UNBREAKABLE_PA, cohesion_pa=UNBREAKABLE_PA)
         asm = self.assemble(el, spec, tess, d2)
         model = Model(asm, self.loading(asm, c, 1.0), self.settings)
+        self.set_boundary_stress(model, o["s0_pa"])
         solver = Solver(model)
         prog.update(f"{self.name} elastic check (unbreakable copy)")
         steps = solver.relax(1e-5, o["elastic_relax_steps"], chunk=500, watch_failures=False)
@@ -295,7 +313,9 @@ class Tunnel(Scenario):
         res = {"elastic_steps": steps, "elastic_unbalanced_ratio": solver.unbalanced_force_ratio(),
                "kirsch_band_m": band, "elastic_failed": model.C - model.failed_counts()["intact"]}
         kirsch = kirsch_reference(a, s0, k0)
-        plate = finite_plate_reference(o["width_m"], o["hole_diameter_m"], s0, k0)
+        # with Kirsch's tractions on the boundary the plate's own continuum answer is Kirsch's field
+        plate = kirsch if o["boundary"] == "kirsch" else finite_plate_reference(o["width_m"], o["hole_diameter_m"],
+                                                                                 s0, k0)
         zones = wall_band(asm, sig, c, a, band)
         for where in ("sidewall", "crown"):
             sim, n = wall_stress(zones, where, kirsch)

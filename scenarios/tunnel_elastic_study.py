@@ -8,7 +8,9 @@ for every k0 of the thesis and ``--seeds`` seeds, through the Dask sweep layer (
 OUT are reused). The page gives, per k0 and wall position, the finite plate's concentration over
 Kirsch (``taichi_rock.analysis.plate_hole``, finite elements), the model over Kirsch and the model
 over the finite plate (means, sd and range over the seeds, and how many seeds lie within 10 %),
-and the hoop-stress profile of seed 0 round the opening.
+and the hoop-stress profile of seed 0 round the opening. With ``--set boundary=kirsch`` the plate's
+sides carry the tractions of Kirsch's field and Kirsch is the plate's exact answer (the finite
+plate column is then 1; docs/tunnel_elastic_kirsch.md).
 """
 from __future__ import annotations
 
@@ -23,7 +25,7 @@ from taichi_rock.sweep import RunSpec, run_sweep
 
 from .base import series_options
 from .tunnel import Tunnel
-from .tunnel_series import K0, parse_k0, resolution_tag, stiffness_note
+from .tunnel_series import K0, options_tag, parse_k0, resolution_tag, stiffness_note
 
 PLACES = ("sidewall", "crown")
 
@@ -38,8 +40,7 @@ def figure_tag(a) -> str:
     """Figure-name suffix of a rock other than Kirchberg II, a resolution other than coarse and the
     ``--set`` options ('_coconino_stiffness_grading_size-function'), so variants leave the default
     page's figures alone."""
-    tag = resolution_tag(a.resolution) + ("" if a.rock == "kirchberg" else "_" + a.rock)
-    return tag + "".join("_" + str(it).replace("=", "_").replace(".", "") for it in a.set)
+    return resolution_tag(a.resolution) + ("" if a.rock == "kirchberg" else "_" + a.rock) + options_tag(a.set)
 
 
 def ratios(rows, key):
@@ -72,13 +73,35 @@ def _cell(st):
     return f"{st['mean']:.3f} +- {st['sd']:.3f} ({st['min']:.3f}-{st['max']:.3f}); {st['within_10pct']} of {st['n']}"
 
 
-def write_doc(doc, stats, pictures, a, wall_s, grading):
+KIRSCH_BOUNDARY = (
+    "Boundary `kirsch` (`--set boundary=kirsch`): the plate's four sides carry the tractions of Kirsch's own "
+    "field, normal and shear, segment by segment (`taichi_rock.loading.segment_loads`), instead of the "
+    "thesis's uniform s0 and k0 s0. The plate is then a cut-out of Kirsch's infinite plate and Kirsch's field "
+    "is its exact continuum answer (the field is in equilibrium and free at the hole), so the column *finite "
+    "plate / Kirsch* is 1 and *model / Kirsch* is the model's own error, measured in the thesis's 50 mm plate. "
+    "The model column uses the band of zones whose centroids lie within 2 wall grain edges of the wall, "
+    "+-12 deg round each position, with an additive gradient correction (Kirsch's field evaluated at the zone "
+    "centroids). Cells: mean +- sd (range) over the seeds; then how many seeds lie within 10 % of 1.")
+UNIFORM_BOUNDARY = (
+    "Kirsch's solution is for an infinite plate. The thesis's plate is W0 = 4 D0, and a correct continuum "
+    "of that plate differs from Kirsch: the column *finite plate / Kirsch* is that plate's elastic answer "
+    "(`taichi_rock.analysis.plate_hole`: scikit-fem, quadratic triangles, checked in "
+    "`tests/test_plate_hole.py` against Kirsch in a plate of W / D = 40 and against the statics of the "
+    "mid-sections). So *model / Kirsch* mixes the plate's share with the model's own error, and "
+    "*model / finite plate* is the model's own error. Both model columns use the same band of zones (centroids "
+    "within 2 wall grain edges of the wall, +-12 deg round each position) and the same additive gradient "
+    "correction, with the reference field evaluated at the zone centroids. Cells: mean +- sd (range) over "
+    "the seeds; then how many seeds lie within 10 % of 1.")
+
+
+def write_doc(doc, stats, pictures, a, wall_s, grading, kirsch_boundary=False):
     rock_arg = "" if a.rock == "kirchberg" else f" --rock {a.rock}"
     sets = "".join(f" --set {it}" for it in a.set)
     k0s = parse_k0(a.k0)
     study_arg = rock_arg + ("" if k0s == K0 else f" --k0 {','.join(f'{k:g}' for k in k0s)}")
     lines = [
-        "# Tunnel: the elastic stage against Kirsch and against the finite plate (thesis Sec. 5.3)", "",
+        "# Tunnel: the elastic stage against Kirsch and against the finite plate (thesis Sec. 5.3)"
+        + (", Kirsch's tractions on the boundary" if kirsch_boundary else ""), "",
         f"Regenerate with `python -m scenarios.tunnel_elastic_study --seeds {a.seeds} --resolution {a.resolution}"
         f"{study_arg}{sets} --out {a.out} --doc {a.doc}` ({a.seeds * len(stats)} runs; "
         f"their own wall times add up to {wall_s:.0f} s on this 2-core machine, {a.workers} Dask worker(s) at once "
@@ -87,15 +110,7 @@ def write_doc(doc, stats, pictures, a, wall_s, grading):
         f"unbreakable copy of the model ({a.rock}, every contact strength 1e12 Pa, stiffnesses unchanged) "
         "loaded to s0 = 60 MPa, k0 s0 and relaxed, no damage. Contact stiffnesses in the graded ring: "
         f"{grading}.", "",
-        "Kirsch's solution is for an infinite plate. The thesis's plate is W0 = 4 D0, and a correct continuum "
-        "of that plate differs from Kirsch: the column *finite plate / Kirsch* is that plate's elastic answer "
-        "(`taichi_rock.analysis.plate_hole`: scikit-fem, quadratic triangles, checked in "
-        "`tests/test_plate_hole.py` against Kirsch in a plate of W / D = 40 and against the statics of the "
-        "mid-sections). So *model / Kirsch* mixes the plate's share with the model's own error, and "
-        "*model / finite plate* is the model's own error. Both model columns use the same band of zones (centroids "
-        "within 2 wall grain edges of the wall, +-12 deg round each position) and the same additive gradient "
-        "correction, with the reference field evaluated at the zone centroids. Cells: mean +- sd (range) over "
-        "the seeds; then how many seeds lie within 10 % of 1.", "",
+        KIRSCH_BOUNDARY if kirsch_boundary else UNIFORM_BOUNDARY, "",
         "| k0 | position | finite plate / Kirsch | model / Kirsch | model / finite plate |",
         "|---|---|---|---|---|"]
     for k0, per in stats.items():
@@ -106,7 +121,8 @@ def write_doc(doc, stats, pictures, a, wall_s, grading):
                          f"{_cell(e['model_over_plate'])} |")
     lines += ["", "The crown ratio is missing where Kirsch's crown value (3 k0 - 1) s0 is near zero "
               "(|3 k0 - 1| < 0.02); at k0 = 0.25 it is a tension of 0.25 s0, the small difference of two "
-              "concentrations, which is why the plate's finite size more than doubles it.", ""]
+              "concentrations" + ("." if kirsch_boundary else
+                                  ", which is why the plate's finite size more than doubles it."), ""]
     for k0, png in pictures.items():
         lines += [f"![hoop stress round the opening, k0 = {k0:g}, seed 0]({png})", ""]
     doc.write_text("\n".join(lines))
@@ -146,7 +162,7 @@ def main(argv=None):
             shutil.copyfile(src, dst)
             pictures[k0] = str(dst.relative_to(doc.parent))
     wall_s = sum(float(r.get("wall_time_s") or 0.0) for r in rows)
-    write_doc(doc, stats, pictures, a, wall_s, stiffness_note(rows[0]))
+    write_doc(doc, stats, pictures, a, wall_s, stiffness_note(rows[0]), options.get("boundary") == "kirsch")
     doc.with_suffix(".json").write_text(json.dumps({f"{k:g}": v for k, v in stats.items()}, indent=1))
     print(f"wrote {doc} ({len(runs)} runs)")
 

@@ -43,12 +43,18 @@ def parse_k0(text) -> tuple:
     return k0s
 
 
-def figure_tag(k0s, resolution="coarse") -> str:
-    """Suffix of the figure names of a k0 subset or a resolution other than ``coarse`` ('_075_1' for
-    0.75, 1 at coarse; '_thesis_075_1' at thesis; '_thesis' for all four at thesis): such a page
-    leaves the figures of the coarse full series (``docs/tunnel.md``) alone. Empty for that series."""
+def figure_tag(k0s, resolution="coarse", sets=()) -> str:
+    """Suffix of the figure names of a k0 subset, a resolution other than ``coarse`` or ``--set``
+    options ('_075_1' for 0.75, 1 at coarse; '_thesis_075_1' at thesis; '_thesis' for all four at
+    thesis; '_boundary_kirsch_075_1' with --set boundary=kirsch): such a page leaves the figures of
+    the coarse full series (``docs/tunnel.md``) and of other variants alone. Empty for that series."""
     k0 = "" if tuple(k0s) == K0 else "_" + "_".join(f"{k:g}".replace(".", "") for k in k0s)
-    return resolution_tag(resolution) + k0
+    return resolution_tag(resolution) + options_tag(sets) + k0
+
+
+def options_tag(sets) -> str:
+    """Figure-name suffix of ``--set`` items ('NAME=VALUE' strings): '_boundary_kirsch'."""
+    return "".join("_" + str(it).replace("=", "_").replace(".", "") for it in sets)
 
 
 def resolution_tag(resolution) -> str:
@@ -314,6 +320,14 @@ def stiffness_note(run) -> str:
             "wall ring is softer than the rock: `--set graded_stiffness=false` reproduces it)")
 
 
+def boundary_note(run) -> str:
+    """How the plate's sides were loaded, where not by the thesis's uniform pressures."""
+    if run.get("options", {}).get("boundary", "uniform") == "kirsch":
+        return (" as the far field of Kirsch's infinite plate: the four sides carry the tractions of Kirsch's "
+                "field, normal and shear (`--set boundary=kirsch`; the thesis loads them by uniform pressures)")
+    return ""
+
+
 def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
     """The series page: lifetimes, the decisive waits, strength reduction and the time-independent
     test, the pictures, then ``notes`` (default the hand-written ``NOTES`` of the full series)."""
@@ -334,7 +348,7 @@ def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
     r0 = table[min(table)][0]
     L.append(f"Model: Kirchberg II granite (Tables 3.15, 3.16), square plate {r0['width_m'] * 1e3:g} mm with a "
              f"{r0['hole_diameter_m'] * 1e3:g} mm opening, s0 = {r0['s0_pa'] / 1e6:g} MPa vertical and k0 s0 "
-             f"horizontal held constant, Hillig-Charles set {r0['law_set']} (Table 4.6), resolution "
+             f"horizontal held constant{boundary_note(r0)}, Hillig-Charles set {r0['law_set']} (Table 4.6), resolution "
              f"`{a.resolution}` ({r0['n_grains']} grains for seed 0 at k0 = {min(table):g}, grain edge "
              f"{r0['wall_grain_edge_m'] * 1e3:g} mm at the wall), {stiffness_note(r0)}, time limit {a.t_max:g} s. "
              f"Seeds 0..{n - 1} (the same seed is the same grain structure at every k0).\n")
@@ -376,13 +390,20 @@ def write_doc(doc, table, strength, pictures, a, srm=None, notes=None):
 
 SUBSET_NOTES = """## Notes
 
-A subset of the series' k0 values (`--k0`) or a resolution other than `coarse`, run to resolve one
-pair's order with more seeds or a finer mesh; the coarse full series, its pictures and its
-discussion are in `docs/tunnel.md`.
+A subset of the series' k0 values (`--k0`), a resolution other than `coarse` or other options
+(`--set`), run to resolve one pair's order with more seeds, a finer mesh or another model; the
+coarse full series, its pictures and its discussion are in `docs/tunnel.md`.
 """
 
 NOTES = """## What the lifetimes mean
 
+- **Kirsch's far field does not change the order (session 38,
+  [tunnel_kirsch_075_1.md](tunnel_kirsch_075_1.md)).** With the plate's sides loaded by the
+  tractions of Kirsch's infinite plate instead of uniform pressures (`--set boundary=kirsch`), the
+  elastic stage reads Kirsch (model / Kirsch 1.016 / 1.002 at k0 = 0.75, 1.014 / 1.012 at k0 = 1,
+  12 seeds), and the lifetime still falls from 0.75 to 1, in 11 of 12 seeds (p = 0.0032; geometric
+  means 2.5e26 -> 5.5e25 s); strength reduction 5.56 -> 5.31, 9 of 12 fall (p = 0.073). So the fall
+  is not the finite plate's boundary loads or its stress concentrations.
 - **Since session 37 the graded ring's contact stiffness follows the grains that were made
   (`stiffness_grading=joint-density`).** Sessions 27-36 scaled kn, ks by d1 / h, h the grain edge
   the grading asked for; the density-weighted Lloyd relaxation does not deliver that grading (at
@@ -547,7 +568,8 @@ NOTES = """## What the lifetimes mean
 - The thesis prints no tunnel lifetimes, only their order with k0 and the fracture patterns
   (Fig. 5.6); the numbers here cannot be compared with it, only the order and the pattern.
 - The plate is finite (W0 / D0 = 4): the wall stresses exceed Kirsch's (the sidewall ratio in the
-  table), as in the thesis's own model of the same size.
+  table), as in the thesis's own model of the same size. `--set boundary=kirsch` poses Kirsch's
+  problem in the same plate instead ([tunnel_elastic_kirsch.md](tunnel_elastic_kirsch.md)).
 - At `coarse` the grains away from the opening are 4 mm, so a crack crossing the plate passes only
   a dozen grains; lifetimes scatter over seeds by orders of magnitude (Hillig-Charles: the crack
   velocity is exponential in the contact stress).
@@ -599,7 +621,7 @@ def main(argv=None):
     srm = {k0: pick("srm", k0) for k0 in k0s if a.srm_seeds}
     doc = pathlib.Path(a.doc)
     fig = doc.parent / "figures"
-    tag = figure_tag(k0s, a.resolution)
+    tag = figure_tag(k0s, a.resolution, a.set)
     pics = [("lifetime vs k0", plot_vs_k0(table, fig / f"tunnel_lifetime_vs_k0{tag}.png"))]
     if srm:
         pics.append(("factor of safety (strength reduction at s0) vs k0",

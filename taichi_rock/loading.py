@@ -82,6 +82,31 @@ def node_boundary_lengths(assembly) -> np.ndarray:
     return L
 
 
+def segment_loads(assembly, stress, tags):
+    """Per-segment boundary loads that make the free boundary ``tags`` carry the tractions of a given
+    stress field: for each free-boundary segment the traction t = sigma(x_m) . n at its midpoint
+    x_m (reference configuration, outward unit normal n), split into the pressure -n . t (which
+    follows the current normal, as ``Loading.pressures``) and the tangential rest (fixed in
+    direction, as ``Loading.tractions``). ``stress``: callable of points (n, 2) -> tensors (n, 2, 2),
+    Pa, tension positive. Segments on other boundaries get 0.
+
+    Returns (pressure (n_seg,), traction (n_seg, 2)) for ``Model.set_segment_loads``."""
+    unknown = [t for t in tags if t not in assembly.tags]
+    if unknown:
+        raise ParameterError(f"segment loads on unknown boundaries {unknown}; boundaries: {assembly.tags}")
+    p = assembly.node_ref[assembly.seg_nodes]
+    e = p[:, 1] - p[:, 0]
+    n = np.column_stack([e[:, 1], -e[:, 0]]) / np.linalg.norm(e, axis=1)[:, None]
+    pressure, traction = np.zeros(len(e)), np.zeros((len(e), 2))
+    on = np.isin(assembly.seg_tag, [assembly.tags.index(t) for t in tags])
+    if on.any():
+        t = np.einsum("nij,nj->ni", stress(0.5 * (p[on, 0] + p[on, 1])), n[on])
+        tn = np.sum(t * n[on], axis=1)
+        pressure[on] = -tn
+        traction[on] = t - tn[:, None] * n[on]
+    return pressure, traction
+
+
 def flat_platens(assembly, friction_deg=0.0, stiffness_pa_per_m=None, bottom_tag="bottom", top_tag="top"):
     """Bottom and top platens on the nodes of the tagged boundaries (UCS, triaxial)."""
     return [Platen(assembly.nodes_tagged(bottom_tag), (0.0, 1.0), friction_deg, stiffness_pa_per_m, name="bottom"),

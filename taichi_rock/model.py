@@ -234,6 +234,18 @@ class Model:
         """Set a fixed-direction traction (t_x, t_y) in Pa on the free boundary ``tag``."""
         self._set_on_boundary(self.sg_tr, tag, traction_pa)
 
+    def set_segment_loads(self, pressure_pa, traction_pa) -> None:
+        """Set the pressure (n_seg,) and the fixed-direction traction (n_seg, 2) of every free-boundary
+        segment at once, Pa (e.g. ``loading.segment_loads``: the tractions of a stress field)."""
+        pressure_pa, traction_pa = np.asarray(pressure_pa, float), np.asarray(traction_pa, float)
+        if pressure_pa.shape != (self.S,) or traction_pa.shape != (self.S, 2):
+            raise ValueError(f"segment loads: pressure {pressure_pa.shape} and traction {traction_pa.shape} must "
+                             f"be ({self.S},) and ({self.S}, 2), one per free-boundary segment")
+        for fld, val in ((self.sg_p, pressure_pa), (self.sg_tr, traction_pa)):
+            arr = fld.to_numpy()
+            arr[: self.S] = val
+            fld.from_numpy(arr)
+
     # ------------------------------------------------------------------ access
     def positions(self) -> np.ndarray:
         return self.x.to_numpy()[: self.N]

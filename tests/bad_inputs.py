@@ -320,6 +320,9 @@ add(S, "tunnel strength reduction starting above its largest factor (`srm_f_star
 add(S, "tunnel graded stiffness from an unknown measure (`stiffness_grading = 'area'`)",
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"stiffness_grading": "area"}),
     r"option stiffness_grading = 'area' must be one of joint-density, size-function")
+add(S, "tunnel outer boundary of an unknown kind (`boundary = 'periodic'`)",
+    lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"boundary": "periodic"}),
+    r"option boundary = 'periodic' must be one of uniform, kirsch")
 add(S, "tunnel stress ratio `k0 = 1.5`",
     lambda t: Tunnel(rock="kirchberg", resolution="coarse", options={"k0": 1.5}),
     r"option k0 = 1\.5 is outside its valid range \[0, 1\]")

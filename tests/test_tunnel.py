@@ -129,6 +129,21 @@ def test_the_elastic_stage_reads_the_finite_plate_at_k0_025(k0_025):
     assert k0_025["plate_crown_ratio"] == pytest.approx(1.0, abs=0.20)
 
 
+def test_kirsch_tractions_make_the_thesis_plate_kirsch_s_problem(k0_025):
+    """``boundary = kirsch``: the 50 mm plate's sides carry the tractions of Kirsch's field, so
+    Kirsch is the plate's exact continuum answer and model / Kirsch is the model's own error. It
+    is the same error as model / finite plate under the thesis's uniform pressures, two different
+    exact references agreeing (seed 0, k0 = 0.25: sidewall 0.963 and 0.963, crown 1.220 and 1.167;
+    12 seeds: docs/tunnel_elastic_kirsch.md). Uniform pressures read 1.10 / 2.4 x Kirsch here."""
+    kb = elastic(0.25, boundary="kirsch")
+    assert kb["plate_kirsch_sidewall_ratio"] == 1.0 and kb["plate_kirsch_crown_ratio"] == 1.0
+    assert kb["kirsch_sidewall_ratio"] == pytest.approx(k0_025["plate_sidewall_ratio"], abs=0.02)
+    assert kb["kirsch_crown_ratio"] == pytest.approx(k0_025["plate_crown_ratio"], abs=0.10)
+    assert kb["kirsch_sidewall_ratio"] == pytest.approx(1.0, abs=0.10)
+    assert kb["kirsch_crown_ratio"] == pytest.approx(1.0, abs=0.30)  # 0.25 s0 of tension: 0.075 s0
+    assert k0_025["kirsch_crown_ratio"] > 2.0
+
+
 @pytest.fixture(scope="module")
 def k0_025_large():
     return elastic(0.25, width_m=0.15)
@@ -375,6 +390,9 @@ def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
     assert parse_k0("1, 0.75") == (0.75, 1.0)
     assert figure_tag(parse_k0("1, 0.75")) == "_075_1" and figure_tag(parse_k0("0,0.25,0.75,1")) == ""
     assert figure_tag(parse_k0("0.75,1"), "thesis") == "_thesis_075_1" and figure_tag(K0, "0.002") == "_0002"
+    # --set options name the figures too: a variant never overwrites the thesis series' pictures
+    assert figure_tag(parse_k0("0.75,1"), "coarse", ["boundary=kirsch"]) == "_boundary_kirsch_075_1"
+    assert figure_tag(K0, "coarse", ["boundary=kirsch"]) == "_boundary_kirsch"
     for bad in ("0.5,1", "1", "one"):
         with pytest.raises(ParameterError, match="--k0"):
             parse_k0(bad)

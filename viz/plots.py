@@ -116,23 +116,27 @@ def srm_trials(folder, png=None):
 def wall_profile(folder, png=None):
     """Tunnel elastic stage (``mode elastic``): the hoop stress of every zone in the wall band
     against its position round the opening (folded to 0-90 deg: sidewall to crown), with the
-    finite plate's continuum field and Kirsch's infinite plate at the same centroids."""
+    finite plate's continuum field and Kirsch's infinite plate at the same centroids (with
+    ``boundary = kirsch`` the two are one: Kirsch's tractions on the plate's sides)."""
     folder = pathlib.Path(folder)
     c = read_curves(folder / "curves.csv")
     s = read_summary(folder)
+    kirsch_bc = (s.get("options") or {}).get("boundary") == "kirsch"
     pos = np.abs((c["position_deg"] + 90.0) % 180.0 - 90.0)  # 0: sidewalls, 90: crown and invert
     s0 = s["s0_pa"]
     fig, ax = plt.subplots(figsize=(5.2, 3.8), dpi=150)
     ax.plot(pos, -c["tangential_model_pa"] / s0, "k.", ms=3, label="model (one zone)")
-    ax.plot(pos, -c["tangential_plate_pa"] / s0, "C0.", ms=2, label="finite plate (FE), same points")
-    ax.plot(pos, -c["tangential_kirsch_pa"] / s0, "C3.", ms=2, label="Kirsch (infinite plate)")
+    if not kirsch_bc:
+        ax.plot(pos, -c["tangential_plate_pa"] / s0, "C0.", ms=2, label="finite plate (FE), same points")
+    ax.plot(pos, -c["tangential_kirsch_pa"] / s0, "C3.", ms=2,
+            label="Kirsch (its tractions on the plate's sides)" if kirsch_bc else "Kirsch (infinite plate)")
     ax.axhline(0.0, color="0.7", lw=0.6)
     ax.set_xlabel("position round the opening (deg; 0 sidewall, 90 crown)")
     ax.set_ylabel("hoop stress / s0 (compression positive)")
     side, crown = s.get("plate_sidewall_ratio"), s.get("plate_crown_ratio")
     title = f"tunnel elastic stage, k0 = {s['k0']:g}, seed {s['seed']}"
     if side and crown:
-        title += f"\nmodel / finite plate: sidewall {side:.3f}, crown {crown:.3f}"
+        title += f"\nmodel / {'Kirsch' if kirsch_bc else 'finite plate'}: sidewall {side:.3f}, crown {crown:.3f}"
     ax.set_title(title, fontsize=8)
     ax.legend(fontsize=7)
     return _save(fig, png or folder / "pictures" / "wall_profile.png")
