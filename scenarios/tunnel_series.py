@@ -32,14 +32,15 @@ K0 = (0.0, 0.25, 0.75, 1.0)
 
 
 def parse_k0(text) -> tuple:
-    """The k0 values of ``--k0`` ('0.75,1'), checked against the series' four."""
+    """The k0 values of ``--k0`` ('0.75,1'): at least two in [0, 1]. The thesis's are 0, 0.25,
+    0.75, 1 (``K0``); others resolve the curve between them."""
     from taichi_rock.params import ParameterError
     try:
         k0s = tuple(sorted({float(x) for x in str(text).split(",") if x.strip()}))
     except ValueError:
-        raise ParameterError(f"--k0 {text!r}: give a comma list of numbers, a subset of 0,0.25,0.75,1") from None
-    if len(k0s) < 2 or not set(k0s) <= set(K0):
-        raise ParameterError(f"--k0 {text!r}: give at least two of 0, 0.25, 0.75, 1 (the thesis's k0 values)")
+        raise ParameterError(f"--k0 {text!r}: give a comma list of numbers in [0, 1], e.g. 0.75,1") from None
+    if len(k0s) < 2 or not all(0.0 <= k <= 1.0 for k in k0s):
+        raise ParameterError(f"--k0 {text!r}: give at least two values in [0, 1] (the thesis's: 0, 0.25, 0.75, 1)")
     return k0s
 
 
@@ -397,6 +398,13 @@ coarse full series, its pictures and its discussion are in `docs/tunnel.md`.
 
 NOTES = """## What the lifetimes mean
 
+- **Between the thesis's k0 values (session 38, [tunnel_k0_fine.md](tunnel_k0_fine.md)).** At
+  k0 = 0.5, 0.65, 0.75, 0.85, 0.95 and 1 (12 seeds each) the geometric-mean lifetimes are 6.9e25,
+  1.4e26, 2.0e26, 6.8e25, 8.2e25 and 5.1e25 s: above 0.5 a plateau within a factor of 4 (in
+  Hillig-Charles HC-1 terms about 3.5 MPa of shear stress on the deciding contacts), with its
+  maximum at 0.75 (0.65 -> 0.75 rises in 10 of 12 seeds, p = 0.019) and the fall just above it
+  (0.75 -> 0.85: 11 of 12 fall, p = 0.0032; 0.85 -> 0.95 -> 1 ties). The fall is not a property of
+  the all-round stress of k0 = 1.
 - **Kirsch's far field does not change the order (session 38,
   [tunnel_kirsch_075_1.md](tunnel_kirsch_075_1.md)).** With the plate's sides loaded by the
   tractions of Kirsch's infinite plate instead of uniform pressures (`--set boundary=kirsch`), the
@@ -593,9 +601,9 @@ def main(argv=None):
     p.add_argument("--srm-seeds", type=int, default=0, help="seeds of the strength reduction test (0: none)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--k0", default=",".join(f"{k:g}" for k in K0),
-                   help="comma list of k0 values, a subset of 0,0.25,0.75,1 (default all four; a subset writes "
-                        "its page without the full series' notes and pictures, as does a --resolution other "
-                        "than coarse)")
+                   help="comma list of k0 values in [0, 1] (default the thesis's four, 0,0.25,0.75,1; other "
+                        "values write their page without the full series' notes and pictures, as does a "
+                        "--resolution other than coarse)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="tunnel option for every run (not k0, mode, t_max_s); the run folders' names carry it")
     a = p.parse_args(argv)

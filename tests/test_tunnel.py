@@ -393,7 +393,8 @@ def test_series_ranks_lifetimes_by_factor_of_safety_and_checks_its_k0_subset():
     # --set options name the figures too: a variant never overwrites the thesis series' pictures
     assert figure_tag(parse_k0("0.75,1"), "coarse", ["boundary=kirsch"]) == "_boundary_kirsch_075_1"
     assert figure_tag(K0, "coarse", ["boundary=kirsch"]) == "_boundary_kirsch"
-    for bad in ("0.5,1", "1", "one"):
+    assert parse_k0("0.85,0.75") == (0.75, 0.85)  # values between the thesis's resolve the curve
+    for bad in ("1.5,1", "1", "one", "-0.1,0.5"):
         with pytest.raises(ParameterError, match="--k0"):
             parse_k0(bad)
 
