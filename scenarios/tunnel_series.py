@@ -398,14 +398,35 @@ coarse full series, its pictures and its discussion are in `docs/tunnel.md`.
 
 NOTES = """## What the lifetimes mean
 
-- **Between the thesis's k0 values (session 38, [tunnel_k0_fine.md](tunnel_k0_fine.md)).** At
+- **Since session 38 the creep step control schedules every sheared contact
+  (`taichi_rock/creep.py`'s docstring).** Hillig-Charles lowers J_C with no floor at zero (Eq.
+  4.9), so a compressed contact whose friction alone exceeds its shear stress fails too, once J_C
+  has fallen far enough. The step control used to leave such contacts out while its failure test
+  failed them, at the end of the next other contact's step: too late. The 48 creep runs are rerun
+  (strength reduction and the time-independent test have no creep: their figures are the same to
+  the printed digits). What changed:
+  - **Lifetimes.** Geometric means 2.0e5, 3.5e22, 2.7e25 and 9.2e24 s for k0 = 0, 0.25, 0.75, 1
+    (before: 1.3e5, 8.2e22, 2.0e26, 5.1e25 s). The rises from 0 to 0.25 and from 0.25 to 0.75 stay
+    12 of 12; **from 0.75 to 1 it is a tie again**, 9 of 12 fall (p = 0.073; before the fix 10 of
+    12, p = 0.019).
+  - **The long decisive waits were the step control's.** The longest wait between two creep
+    failures was a median 0.32-0.46 of the lifetime at k0 >= 0.25 and is now 0.07-0.09: contacts
+    that should have failed during it had waited for its end.
+  - **Creep steps** rose from 73-394 to 167-596 per run at k0 >= 0.25.
+  - **Patterns, unchanged.** Tension share of the failed length 0.63 at k0 = 0 and 0.22 at
+    k0 = 1 (before 0.63, 0.19); within 30 deg of vertical 0.58 and 0.34 (before 0.58, 0.34).
+  - Strength reduction still ranks the lifetimes: Spearman +0.92 over the 48 pairs.
+  - The k0 = 1, seed 0 run lives 7.0e26 s (before 1.1e29 s).
+  The two session-38 bullets below and the older bullets were measured before this fix.
+- **Between the thesis's k0 values (session 38, before the creep fix above,
+  [tunnel_k0_fine.md](tunnel_k0_fine.md)).** At
   k0 = 0.5, 0.65, 0.75, 0.85, 0.95 and 1 (12 seeds each) the geometric-mean lifetimes are 6.9e25,
   1.4e26, 2.0e26, 6.8e25, 8.2e25 and 5.1e25 s: above 0.5 a plateau within a factor of 4 (in
   Hillig-Charles HC-1 terms about 3.5 MPa of shear stress on the deciding contacts), with its
   maximum at 0.75 (0.65 -> 0.75 rises in 10 of 12 seeds, p = 0.019) and the fall just above it
   (0.75 -> 0.85: 11 of 12 fall, p = 0.0032; 0.85 -> 0.95 -> 1 ties). The fall is not a property of
   the all-round stress of k0 = 1.
-- **Kirsch's far field does not change the order (session 38,
+- **Kirsch's far field does not change the order (session 38, before the creep fix above,
   [tunnel_kirsch_075_1.md](tunnel_kirsch_075_1.md)).** With the plate's sides loaded by the
   tractions of Kirsch's infinite plate instead of uniform pressures (`--set boundary=kirsch`), the
   elastic stage reads Kirsch (model / Kirsch 1.016 / 1.002 at k0 = 0.75, 1.014 / 1.012 at k0 = 1,

@@ -18,6 +18,19 @@ Time-step schemes
 * ``thesis`` (Eq. 4.17): the step doubles after each creep step whose mechanical
   relaxation converged within ``quick_steps``, and drops to ``dt_min`` otherwise, capped at
   ``dt_max``.
+
+Hillig-Charles in shear (Eq. 4.9): J_C falls at beta_1s exp(beta_2s |tau|) with no floor at
+zero, so the shear strength J_C + |sigma| tan(phi) of a compressed contact keeps falling until it
+meets |tau|, and every sheared contact has a finite time to failure, which the step control
+schedules (``theory.hillig_charles_shear_lifetime``). Eq. 4.9 sets no floor, and with one at
+J_C = 0 friction would hold every contact with |tau| < |sigma| tan(phi) for ever and the creep
+would stall once no other contact is left to fail: measured in session 38 (coarse, seed 0,
+HC-1), the tunnel at k0 = 1 then stands for ever after 6 creep steps, and the uniaxial creep
+test at load ratio 0.84 fails within 1e10 s no more (without the floor: 2.6e9 s), where the
+thesis has both fail (Sec. 5.3.2, Fig. 4.34).
+Until session 38 the step control used the floor (such contacts were out of reach) while the
+failure test did not, so these contacts failed at the time of the next other failure, too
+late, and never once no reachable contact was left.
 """
 
 import math
@@ -264,9 +277,8 @@ class Creep:
                                               self.law.beta_1s_pa_per_s, self.law.beta_2s_per_pa)
                 if rt < 0 and m.sn[c] > 0:  # J_T falls to a tensile stress (never to a compressive one)
                     dt = ti.min(dt, ti.max(m.jt[c] - m.sn[c], 0.0) / -rt)
-                tp = self._tanphi(c)
-                if rs < 0 and ti.abs(m.tau[c]) >= -m.sn[c] * tp:  # reachable with c >= 0
-                    cap = m.coh[c] - m.sn[c] * tp
+                if rs < 0:  # J_C has no floor: every sheared contact's strength J_C + |sigma| tan(phi) falls
+                    cap = m.coh[c] - m.sn[c] * self._tanphi(c)
                     dt = ti.min(dt, ti.max(cap - ti.abs(m.tau[c]), 0.0) / (-rs))
         return dt
 
@@ -278,10 +290,10 @@ class Creep:
                 rt, rs = hillig_charles_rates(m.sn[c], m.tau[c], self.law.beta_1t_pa_per_s, self.law.beta_2t_per_pa,
                                               self.law.beta_1s_pa_per_s, self.law.beta_2s_per_pa)
                 jt = m.jt[c] + rt * dt
-                coh = m.coh[c] + rs * dt
+                coh = m.coh[c] + rs * dt  # may fall below 0 (see the module docstring)
                 s, tau = m.sn[c], ti.abs(m.tau[c])
                 m.jt[c] = ti.max(jt, 0.0)
-                m.coh[c] = ti.max(coh, 0.0)
+                m.coh[c] = coh
                 if s > 0 and jt <= s * (1 + 1e-12):
                     self._fail(c, TENSION, t_end)  # strength reached (Eq. 4.9): fails in tension
                 elif tau > 0 and tau >= (coh - s * self._tanphi(c)) * (1 - 1e-12):

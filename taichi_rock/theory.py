@@ -444,8 +444,10 @@ def hillig_charles_shear_lifetime(shear_stress_pa, cohesion_pa, beta_1s, beta_2s
     (sigma_n tension positive, <= 0), hence
     ``t_f = (J_C0 - sigma_n tan(phi) - tau) / (beta_1s exp(beta_2s tau))``.
     ``beta_1s`` in Pa/s, ``beta_2s`` in 1/Pa (see
-    :func:`hillig_charles_tension_lifetime`). Returns 0.0 if ``tau >= tau_max(0)`` and
-    ``inf`` if ``tau < -sigma_n tan(phi)`` (J_C cannot degrade below zero).
+    :func:`hillig_charles_tension_lifetime`). Returns 0.0 if ``tau >= tau_max(0)`` and ``inf``
+    for tau = 0 (no shear, no degradation). J_C has no floor at zero (``taichi_rock.creep``'s
+    docstring says why), so a contact with ``tau < -sigma_n tan(phi)`` fails too, once J_C has
+    fallen to ``tau + sigma_n tan(phi) < 0``.
     """
     tau = _check("shear_stress_pa", shear_stress_pa, 0.0, None, unit="Pa")
     c0 = _check("cohesion_pa", cohesion_pa, 0.0, None, lo_open=True, unit="Pa")
@@ -455,6 +457,6 @@ def hillig_charles_shear_lifetime(shear_stress_pa, cohesion_pa, beta_1s, beta_2s
     tau_max = c0 + friction
     if tau >= tau_max:
         return 0.0
-    if tau < friction:
-        return math.inf  # friction alone carries tau once J_C has degraded to zero
+    if tau == 0.0:
+        return math.inf  # Eq. 4.9 degrades J_C only under shear (as taichi_rock.creep)
     return (tau_max - tau) / (b1 * math.exp(b2 * tau))

@@ -175,17 +175,46 @@ def test_tension_lifetime_scenario_trend_and_censoring(tmp_path):
 
 def test_hillig_charles_shear_step_uses_the_rock_normal_stress_dependent_friction():
     """Next failure time of a compressed, sheared contact: (c + |sigma| tan(phi) / (1 + |sigma| / sigma_h)
-    - |tau|) / (beta_1s exp(beta_2s |tau|)), exactly; with constant friction that cap is out of reach
-    (|tau| < |sigma| tan(phi)) and nothing fails."""
+    - |tau|) / (beta_1s exp(beta_2s |tau|)), exactly; with constant friction (|sigma| tan(phi)) too,
+    although |tau| < |sigma| tan(phi): J_C falls below zero (no floor, session 38; before it: inf)."""
     import math
     from dataclasses import replace
     c, phi, sh, sn, tau = 25e6, 40.0, 50e6, -40e6, 20e6
     base = rock(kn=2.5e14, ks=5e13, jt=JT, c=c, phi=phi, phi_r=20.0)
     for r, expected in ((replace(base, friction_halving_stress_pa=sh),
                          (c - sn * math.tan(math.radians(phi)) / (1 - sn / sh) - tau) / (1e-5 * math.exp(1e-6 * tau))),
-                        (base, math.inf)):
+                        (base, (c - sn * math.tan(math.radians(phi)) - tau) / (1e-5 * math.exp(1e-6 * tau)))):
         model = Model(two_squares(r, 0.01), Loading())
         model.sn.from_numpy(np.full(model.sn.shape[0], sn))
         model.tau.from_numpy(np.full(model.tau.shape[0], tau))
         dt = Creep(model, HC).next_step()
         assert dt == pytest.approx(expected, rel=1e-12) if math.isfinite(expected) else dt == math.inf
+
+
+def test_hillig_charles_schedules_compressed_contacts_below_their_friction():
+    """J_C has no floor (``taichi_rock.creep``'s docstring): a compressed contact with |tau| <
+    |sigma| tan(phi) fails once J_C has fallen to |tau| - |sigma| tan(phi) < 0, at the time of
+    theory.hillig_charles_shear_lifetime, and the step control goes exactly there. Until session
+    38 the step control left such contacts out (it went to the other contact's 2,760 s) while the
+    failure test failed them at the end of that step, 1e8 x too late."""
+    c, phi = 25e6, 40.0
+    r = rock(kn=2.5e14, ks=5e13, jt=JT, c=c, phi=phi, phi_r=20.0)
+    model = Model(two_squares(r, 0.01), Loading())
+    assert model.C >= 2
+    sn = np.full(model.sn.shape[0], -80e6)  # friction 67 MPa > |tau| = 40 MPa
+    tau = np.full(model.tau.shape[0], 40e6)
+    sn[0], tau[0] = -10e6, 20e6  # friction 8.4 MPa < |tau| = 20 MPa
+    model.sn.from_numpy(sn)
+    model.tau.from_numpy(tau)
+    late = theory.hillig_charles_shear_lifetime(20e6, c, 1e-5, 1e-6, -10e6, phi)
+    early = theory.hillig_charles_shear_lifetime(40e6, c, 1e-5, 1e-6, -80e6, phi)
+    tp = math.tan(math.radians(phi))
+    assert early == pytest.approx((c + 80e6 * tp - 40e6) / (1e-5 * math.exp(1e-6 * 40e6)), rel=1e-14)
+    assert late == pytest.approx(2760.09, rel=1e-5) and early < 1e-4
+    creep = Creep(model, HC)
+    assert creep.next_step() == pytest.approx(early, rel=1e-12)
+    creep.advance(creep.next_step())
+    state, coh = model.contact_states(), model.coh.to_numpy()[: model.C]
+    assert state[0] == 0 and np.all(state[1:] == 2)  # the compressed ones fail first, at their time
+    assert np.all(coh[1:] < 0)  # J_C went below zero: friction alone did not hold them
+    assert creep.time + creep.next_step() == pytest.approx(late, rel=1e-9)

@@ -255,8 +255,13 @@ def test_hillig_charles_shear_exact_with_friction():
         assert t == pytest.approx((c0 + friction - tau) / (1e-5 * math.exp(1e-6 * tau)), rel=1e-14)
         assert t == pytest.approx(_ode_hillig_charles(tau, c0, 1e-5, 1e-6, friction), rel=1e-9)
     assert theory.hillig_charles_shear_lifetime(c0 + friction, c0, 1e-5, 1e-6, sn, phi) == 0.0
-    # Below the frictional part alone the contact never fails (J_C stops at zero).
-    assert theory.hillig_charles_shear_lifetime(0.5 * friction, c0, 1e-5, 1e-6, sn, phi) == math.inf
+    # Below the frictional part alone the contact fails too: J_C has no floor at zero (session 38)
+    tau = 0.5 * friction
+    assert theory.hillig_charles_shear_lifetime(tau, c0, 1e-5, 1e-6, sn, phi) == pytest.approx(
+        (c0 + friction - tau) / (1e-5 * math.exp(1e-6 * tau)), rel=1e-14)
+    assert theory.hillig_charles_shear_lifetime(tau, c0, 1e-5, 1e-6, sn, phi) == pytest.approx(
+        _ode_hillig_charles(tau, c0, 1e-5, 1e-6, friction), rel=1e-9)
+    assert theory.hillig_charles_shear_lifetime(0.0, c0, 1e-5, 1e-6, sn, phi) == math.inf
 
 
 # ---------------------------------------------------------------- bad input

@@ -262,11 +262,11 @@ def test_creep_run_writes_its_summary_and_results(k0_1_creep):
 
 def test_k0_1_creeps_to_collapse_by_a_shear_ring(k0_1_creep):
     """Under the held s0 = 60 MPa, k0 = 1 (wall stress ~120 MPa, 0.6 of the UCS) the HC-1 creep
-    collapses the opening only after a geologic time (coarse, seed 0: 1.1e29 s; 2.7e24 s with the
-    grading's d1 / h before session 37); the damage is mostly shear failures with no preferred
-    direction, unlike the vertical tensile fractures of k0 = 0 (docs/tunnel.md). Seed 0 lives long
-    enough for the damage to spread: 94 % shear, 40 % of the failed length within one radius of the
-    wall (12-seed mean 78 %; that ring is 15 % of the plate's area)."""
+    collapses the opening only after a geologic time (coarse, seed 0: 7.0e26 s since session 38's
+    creep step control; 1.1e29 s before it, 2.7e24 s with the grading's d1 / h before session 37); the
+    damage is mostly shear failures with no preferred direction, unlike the vertical tensile
+    fractures of k0 = 0 (docs/tunnel.md). Seed 0: 86 % shear, 68 % of the failed length within one
+    radius of the wall (12-seed mean 82 %; that ring is 15 % of the plate's area)."""
     s = k0_1_creep[0]
     assert not s["censored"] and 1e22 < s["lifetime_s"] < 1e30  # default t_max_s 1e60: the run ends in collapse
     o = s["orientation"]
