@@ -417,7 +417,15 @@ NOTES = """## What the lifetimes mean
     k0 = 1 (before 0.63, 0.19); within 30 deg of vertical 0.58 and 0.34 (before 0.58, 0.34).
   - Strength reduction still ranks the lifetimes: Spearman +0.92 over the 48 pairs.
   - The k0 = 1, seed 0 run lives 7.0e26 s (before 1.1e29 s).
-  The two session-38 bullets below and the older bullets were measured before this fix.
+  The bullet after next and the older bullets were measured before this fix.
+- **Kirsch's far field does not change the order (session 38, with the creep fix above,
+  [tunnel_kirsch_075_1.md](tunnel_kirsch_075_1.md)).** With the plate's sides loaded by the
+  tractions of Kirsch's infinite plate instead of uniform pressures (`--set boundary=kirsch`), the
+  elastic stage reads Kirsch (model / Kirsch 1.016 / 1.002 at k0 = 0.75, 1.014 / 1.012 at k0 = 1,
+  12 seeds), and from 0.75 to 1 the lifetime is a tie as here, 9 of 12 seeds fall (p = 0.073;
+  geometric means 5.2e25 -> 1.6e25 s; before the fix 11 of 12 fell); strength reduction 5.56 ->
+  5.31, 9 of 12 fall (p = 0.073). So the finite plate's boundary loads and stress concentrations
+  are not what hides the thesis's rise.
 - **Between the thesis's k0 values (session 38, before the creep fix above,
   [tunnel_k0_fine.md](tunnel_k0_fine.md)).** At
   k0 = 0.5, 0.65, 0.75, 0.85, 0.95 and 1 (12 seeds each) the geometric-mean lifetimes are 6.9e25,
@@ -426,13 +434,6 @@ NOTES = """## What the lifetimes mean
   maximum at 0.75 (0.65 -> 0.75 rises in 10 of 12 seeds, p = 0.019) and the fall just above it
   (0.75 -> 0.85: 11 of 12 fall, p = 0.0032; 0.85 -> 0.95 -> 1 ties). The fall is not a property of
   the all-round stress of k0 = 1.
-- **Kirsch's far field does not change the order (session 38, before the creep fix above,
-  [tunnel_kirsch_075_1.md](tunnel_kirsch_075_1.md)).** With the plate's sides loaded by the
-  tractions of Kirsch's infinite plate instead of uniform pressures (`--set boundary=kirsch`), the
-  elastic stage reads Kirsch (model / Kirsch 1.016 / 1.002 at k0 = 0.75, 1.014 / 1.012 at k0 = 1,
-  12 seeds), and the lifetime still falls from 0.75 to 1, in 11 of 12 seeds (p = 0.0032; geometric
-  means 2.5e26 -> 5.5e25 s); strength reduction 5.56 -> 5.31, 9 of 12 fall (p = 0.073). So the fall
-  is not the finite plate's boundary loads or its stress concentrations.
 - **Since session 37 the graded ring's contact stiffness follows the grains that were made
   (`stiffness_grading=joint-density`).** Sessions 27-36 scaled kn, ks by d1 / h, h the grain edge
   the grading asked for; the density-weighted Lloyd relaxation does not deliver that grading (at
