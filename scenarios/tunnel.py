@@ -285,15 +285,13 @@ class Tunnel(Scenario):
         for tag, p in zip(OUTER, (s0, s0, k0 * s0, k0 * s0)):
             model.set_pressure(tag, p)
 
-    def loading(self, asm, c, fraction):
-        o = self.opts
+    def loading(self, asm, c):
+        """The supports (bottom-centre node in x and y, top-centre node in x) and the four loaded
+        sides at zero load; ``set_boundary_stress`` then applies s0, k0 s0."""
         xy = asm.node_ref
         bot, top = asm.nodes_tagged("bottom"), asm.nodes_tagged("top")
         fixed = {int(bot[np.argmin(np.abs(xy[bot, 0] - c[0]))]): 3, int(top[np.argmin(np.abs(xy[top, 0] - c[0]))]): 1}
-        s0, k0 = o["s0_pa"] * fraction, o["k0"]
-        if o["boundary"] == "kirsch":  # set_boundary_stress loads the model once it is built
-            s0 = 0.0
-        return Loading(pressures={"top": s0, "bottom": s0, "left": k0 * s0, "right": k0 * s0}, fixed=fixed)
+        return Loading(pressures={tag: 0.0 for tag in OUTER}, fixed=fixed)
 
     def elastic_check(self, spec, tess, d2, hmin, c, a, prog, keep_state=False):
         """Stage 1 on an unbreakable copy: Kirsch and finite-plate wall ratios (see the module
@@ -302,7 +300,7 @@ class Tunnel(Scenario):
         o = self.opts
         el = self.rock.with_contact(tensile_strength_pa=UNBREAKABLE_PA, cohesion_pa=UNBREAKABLE_PA)
         asm = self.assemble(el, spec, tess, d2)
-        model = Model(asm, self.loading(asm, c, 1.0), self.settings)
+        model = Model(asm, self.loading(asm, c), self.settings)
         self.set_boundary_stress(model, o["s0_pa"])
         solver = Solver(model)
         prog.update(f"{self.name} elastic check (unbreakable copy)")
@@ -346,7 +344,7 @@ class Tunnel(Scenario):
         Returns (model, solver, assembly, u_wall, (wall grain edge, centre, radius), elastic)."""
         spec, tess, d2, hmin, c, a = self.geometry()
         asm = self.assemble(self.rock, spec, tess, d2)
-        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
+        model = Model(asm, self.loading(asm, c), self.settings)
         solver = Solver(model)
         self.model, self.solver, self.assembly = model, solver, asm
         wall = asm.nodes_tagged("hole")
@@ -422,7 +420,7 @@ class Tunnel(Scenario):
         prog = Progress(progress)
         spec, tess, d2, hmin, c, a = self.geometry()
         asm = self.assemble(self.rock, spec, tess, d2)
-        model = Model(asm, self.loading(asm, c, 0.0), self.settings)
+        model = Model(asm, self.loading(asm, c), self.settings)
         solver = Solver(model)
         creep = Creep(model, law, seed=self.seed)
         self.model, self.solver, self.creep, self.assembly = model, solver, creep, asm

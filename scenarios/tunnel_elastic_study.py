@@ -73,25 +73,23 @@ def _cell(st):
     return f"{st['mean']:.3f} +- {st['sd']:.3f} ({st['min']:.3f}-{st['max']:.3f}); {st['within_10pct']} of {st['n']}"
 
 
+BAND = ("the band of zones whose centroids lie within 2 wall grain edges of the wall, +-12 deg round each "
+        "position, with an additive gradient correction (the reference field evaluated at the zone centroids). "
+        "Cells: mean +- sd (range) over the seeds; then how many seeds lie within 10 % of 1.")
 KIRSCH_BOUNDARY = (
     "Boundary `kirsch` (`--set boundary=kirsch`): the plate's four sides carry the tractions of Kirsch's own "
     "field, normal and shear, segment by segment (`taichi_rock.loading.segment_loads`), instead of the "
     "thesis's uniform s0 and k0 s0. The plate is then a cut-out of Kirsch's infinite plate and Kirsch's field "
     "is its exact continuum answer (the field is in equilibrium and free at the hole), so the column *finite "
     "plate / Kirsch* is 1 and *model / Kirsch* is the model's own error, measured in the thesis's 50 mm plate. "
-    "The model column uses the band of zones whose centroids lie within 2 wall grain edges of the wall, "
-    "+-12 deg round each position, with an additive gradient correction (Kirsch's field evaluated at the zone "
-    "centroids). Cells: mean +- sd (range) over the seeds; then how many seeds lie within 10 % of 1.")
+    "The model column uses " + BAND)
 UNIFORM_BOUNDARY = (
     "Kirsch's solution is for an infinite plate. The thesis's plate is W0 = 4 D0, and a correct continuum "
     "of that plate differs from Kirsch: the column *finite plate / Kirsch* is that plate's elastic answer "
     "(`taichi_rock.analysis.plate_hole`: scikit-fem, quadratic triangles, checked in "
     "`tests/test_plate_hole.py` against Kirsch in a plate of W / D = 40 and against the statics of the "
     "mid-sections). So *model / Kirsch* mixes the plate's share with the model's own error, and "
-    "*model / finite plate* is the model's own error. Both model columns use the same band of zones (centroids "
-    "within 2 wall grain edges of the wall, +-12 deg round each position) and the same additive gradient "
-    "correction, with the reference field evaluated at the zone centroids. Cells: mean +- sd (range) over "
-    "the seeds; then how many seeds lie within 10 % of 1.")
+    "*model / finite plate* is the model's own error. Both model columns use " + BAND)
 
 
 def write_doc(doc, stats, pictures, a, wall_s, grading, kirsch_boundary=False):

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from taichi_rock import geometry
+from taichi_rock.analysis.kirsch import kirsch_polar
 from taichi_rock.loading import Loading
 from taichi_rock.model import Model
 from taichi_rock.solver import Solver
@@ -22,12 +23,8 @@ C = np.array([0.5 * W, 0.5 * W])
 
 
 def kirsch_tangential(xy, k0):
-    rel = xy - C
-    r = np.hypot(rel[:, 0], rel[:, 1])
-    th = np.arctan2(rel[:, 1], rel[:, 0])
-    P, Q = 0.5 * (-k0 * S0 - S0), 0.5 * (-k0 * S0 + S0)
-    q2 = (A / r) ** 2
-    return P * (1 + q2) - Q * (1 + 3 * q2 * q2) * np.cos(2 * th), r, th
+    _, s_tt, _, r, th = kirsch_polar(xy - C, A, S0, k0)
+    return s_tt, r, th
 
 
 def wall_ratio(asm, sig, k0, theta_deg, band=1e-3, half_angle=12.0):
@@ -132,7 +129,7 @@ def test_small_plate_with_kirsch_tractions_reads_kirsch(k0):
     same plate give 1.19 / 1.48 (k0 = 0) and 1.17 / 2.32 (k0 = 0.25) x Kirsch (plate_hole). The
     crown at k0 = 0.25 is a tension of only 0.25 s0 (measured: 1.15 x Kirsch, an error of 0.04 s0),
     so its tolerance is 0.05 s0 there, 0.1 x Kirsch at k0 = 0 (measured 1.06)."""
-    from taichi_rock.analysis.kirsch import kirsch_polar, kirsch_stress
+    from taichi_rock.analysis.kirsch import kirsch_stress
     from taichi_rock.loading import segment_loads
     asm = stiff_plate(4 * D)
     c = np.array([2 * D, 2 * D])

@@ -338,7 +338,7 @@ def test_reduce_strengths_divides_every_strength_and_restores(tmp_path):
     from taichi_rock import geometry
     from taichi_rock.model import Model
     asm = geometry.assemble(spec, sc.rock, tess, 0, d2)
-    model = Model(asm, sc.loading(asm, c, 0.0), sc.settings)
+    model = Model(asm, sc.loading(asm, c), sc.settings)
     base = base_strengths(model)
     reduce_strengths(model, base, 4.0)
     for k in STRENGTH_FIELDS:
