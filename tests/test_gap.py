@@ -361,10 +361,40 @@ def test_new_effect_realisations_change_the_emulated_effect_and_the_report_says_
     assert "(seeds" not in report._plan_text(res[0]["plan"])
 
 
+def test_an_effect_that_cannot_reach_a_row_changes_it_by_exactly_zero_and_its_runs_count_as_baseline_runs():
+    """``regress(acts=...)``: on a row the effect cannot reach (its runs are the baseline's there),
+    d = 0 exactly with no variance, and its runs join the baseline's: with no knobs the
+    intercept is then the mean of all runs of that row, not of the baseline's alone."""
+    rng = np.random.default_rng(1)
+    Y = rng.normal(size=(9, 2))  # 3 baseline runs, 6 of the effect; row 1 out of its reach
+    theta = np.zeros((9, 0))
+    groups = [-1] * 3 + [0] * 6
+    acts = np.array([[True, False]])
+    a, _, d, sd, _, cov, gsd = diagnose.regress(Y, theta, groups, ["fx"], ["p", "q"], cov=True, group_sd=True,
+                                                acts=acts)
+    assert d["fx"][1] == 0.0 and np.all(cov[1][1, :] == 0.0) and np.all(cov[1][:, 1] == 0.0)
+    assert a[1] == pytest.approx(Y[:, 1].mean(), abs=1e-14) and a[0] == pytest.approx(Y[:3, 0].mean(), abs=1e-14)
+    assert d["fx"][0] == pytest.approx(Y[3:, 0].mean() - Y[:3, 0].mean(), abs=1e-14)
+    assert cov[1][0, 0] == pytest.approx(1 / 9) and gsd["fx"][1] == sd[1]
+    em = diagnose.Emulator(["r0", "r1"], a, sd, np.zeros((2, 0)), {"fx": [d["fx"]]}, (1.0,), cov=cov)
+    assert em.var(np.zeros(0), "fx", 1.0)[1] == pytest.approx(em.var(np.zeros(0))[1], abs=1e-15)
+
+
+def test_a_creep_law_factor_ties_the_baseline_on_short_term_rows():
+    """The environment effect (a factor on the crack velocity) cannot change a UCS, Brazilian,
+    K_Ic or triaxial row: fitted on them it is the baseline plus one parameter, Delta AIC +2,
+    whatever noise its design runs carry."""
+    sim, rows = _rows({"platen_friction": 1.0}, seed=3)
+    cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
+    res = diagnose.diagnose(sim, cal, held, verify_seeds=0, progress=lambda m: None)
+    env = next(r for r in res["ranking"] if r["effect"] == "environment")
+    assert env["delta_aic_vs_baseline"] == pytest.approx(2.0, abs=1e-4)
+
+
 def test_a_failed_design_run_drops_out_of_the_regression_only_where_it_did_not_measure():
     class OneLost(AnalyticSimulator):
         def value(self, point, r):
-            if point["seed"] == Plan_seed and r["observable"] == "K_Ic":
+            if point["seed"] == Plan_seed and r["observable"] == "youngs_modulus":  # rows of the fewest dof
                 return float("nan")
             return super().value(point, r)
     Plan_seed = diagnose.Plan.lhs_seed(0, 3)

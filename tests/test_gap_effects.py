@@ -217,3 +217,26 @@ def test_placebo_runs_are_cached_under_their_realised_seed(tmp_path, monkeypatch
     assert set(sim._specs(p, row)) != before
     assert set(sim._specs(simulators.point(seed=1), row)) == set(
         simulators.DEMSimulator("kirchberg", cache_dir=tmp_path)._specs(simulators.point(seed=1), row))
+
+
+def test_the_simulators_say_which_rows_an_effect_can_reach_and_share_the_runs_it_cannot(tmp_path):
+    """``acts_on``: where an effect's mechanism is not in a row's test (a creep-law factor on a
+    UCS row, platen friction on a Brazilian disc) the DEM run is the baseline's (one cache
+    name), and both simulators say the effect cannot reach the row; everywhere else it can."""
+    from taichi_rock.gap import simulators
+
+    def row(test, obs, **kw):
+        return {"test": test, "observable": obs, "s3_pa": kw.get("s3", 0.0), "load_ratio": kw.get("lr"),
+                "theta_deg": 0.0}
+    dem, ana = simulators.DEMSimulator("kirchberg", cache_dir=tmp_path), simulators.AnalyticSimulator()
+    cases = {("environment", "ucs"): False, ("environment", "creep-ucs"): True, ("platen_friction", "brazilian"): False,
+             ("platen_friction", "triaxial"): True, ("platen_friction", "creep-ucs"): True,
+             ("open_microcracks", "cstbd"): True, ("placebo", "brazilian"): True}
+    obs = {"ucs": "peak_axial_stress", "creep-ucs": "lifetime", "brazilian": "tensile_strength",
+           "triaxial": "peak_axial_stress", "cstbd": "K_Ic"}
+    for (effect, test), reach in cases.items():
+        r = row(test, obs[test], s3=10e6 if test == "triaxial" else 0.0, lr=0.85 if test == "creep-ucs" else None)
+        assert dem.acts_on(effect, r) is reach and ana.acts_on(effect, r) is reach, (effect, test)
+        same = set(dem._specs(simulators.point(effects={effect: 1.0}, seed=2), [r])) == set(
+            dem._specs(simulators.point(seed=2), [r]))
+        assert same is (not reach), (effect, test)

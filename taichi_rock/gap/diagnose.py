@@ -19,7 +19,13 @@ for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
   resolution a knob step of 15 % changes the failure path, so the seed-0 differences carried
   that path noise into J (Kirchberg, coarse: a triaxial peak's sd over seeds is 25 %, and a
   forward difference then has an error of about 2 in d ln y / d ln f). The emulator is
-  checked against real runs at the refitted points (``verify``).
+  checked against real runs at the refitted points (``verify``). Where an effect cannot reach
+  a row (its mechanism is not in the row's test, ``sim.acts_on``: a crack-velocity factor on
+  a UCS row, platen friction on a Brazilian disc; the simulator then runs the baseline) its
+  D_e on that row is zero by construction, not estimated: its runs count as baseline runs of
+  that row (``regress(acts=...)``). Until session 39 it was estimated, as the difference
+  between the effect's realisations and the baseline's, so such an effect fitted the
+  realisation noise of the rows it cannot change like a free offset.
 * **Fits** by ``scipy.optimize.least_squares`` (bounded: theta within the emulator's design
   hypercube around its centre, ``knob_bound="design"``, or |theta| <= 2.5 with ``"wide"``;
   s in [0, 1]), several starts in s. Gap = RMS of z. A perfect model with the stated noise has E[z^2] = 1:
@@ -193,8 +199,14 @@ class Plan:
                 **({"effect_seed_start": self.effect_seed_start} if self.effect_seed_start else {})}
 
 
-def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False):
+def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False, acts=None):
     """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
+
+    ``acts`` (groups x rows, bool; None: all True): whether group g's effect reaches row j at
+    all. Where it does not (an effect whose mechanism the row's test does not contain, e.g. a
+    creep-law factor on a UCS row; the simulator then runs it as the baseline), d_g is zero
+    by construction, not a coefficient to estimate: the group's runs count as baseline runs of
+    that row, d_g = 0 exactly, with no variance, and its own sd is the common one.
 
     ``Y`` (runs x rows) ln values, ``theta`` (runs x knobs), ``groups`` the group index of
     each run (-1: baseline). Returns a, J (rows x knobs), {name: d (rows)} and the residual sd
@@ -214,13 +226,18 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
         if g >= 0:
             G[i, g] = 1.0
     X = np.column_stack([np.ones(n), theta - c, G])
+    acts = np.ones((len(group_names), Y.shape[1]), bool) if acts is None else np.asarray(acts, bool)
     ok = np.isfinite(Y)  # a failed design run (NaN) drops out of the rows it did not measure
     coef = np.zeros((X.shape[1], Y.shape[1]))
     var = np.zeros(Y.shape[1])
     M = np.zeros((Y.shape[1], X.shape[1], X.shape[1]))
     dofs = []
+    Xrow = []
     for j in range(Y.shape[1]):
-        Xj, yj = X[ok[:, j]], Y[ok[:, j], j]
+        Xa = X.copy()
+        Xa[:, 1 + k:] *= acts[:, j]  # a group that cannot reach row j: its runs are baseline runs there
+        Xrow.append(Xa)
+        Xj, yj = Xa[ok[:, j]], Y[ok[:, j], j]
         coef[:, j] = np.linalg.lstsq(Xj, yj, rcond=None)[0]
         M[j] = np.linalg.pinv(Xj.T @ Xj)
         dof_j = max(len(yj) - np.linalg.matrix_rank(Xj), 1)
@@ -237,19 +254,20 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     out = (*out, M) if cov else out
     if not group_sd:
         return out
-    R = np.where(ok, Y - X @ coef, 0.0)
+    R = np.where(ok, np.column_stack([Xrow[j] @ coef[:, j] for j in range(Y.shape[1])]), 0.0)
+    R = np.where(ok, Y - R, 0.0)
     gsd = {}
     for j, name in enumerate(group_names):
         mine = G[:, j] > 0
-        ss = np.sum(np.square(R[mine]), axis=0)
-        dof_g = np.maximum(np.sum(ok[mine], axis=0) - 1, 0)
+        ss = np.sum(np.square(R[mine]), axis=0) * acts[j]
+        dof_g = np.maximum(np.sum(ok[mine], axis=0) - 1, 0) * acts[j]
         s = np.full(len(obs), np.nan)
         for o in set(observables):
             sel = obs == o
             nu = float(np.sum(dof_g[sel]))
             if nu > 2:  # nu / (nu - 2): the variance of a t with nu dof, so that z has unit variance
                 s[sel] = math.sqrt(float(np.sum(ss[sel])) / (nu - 2))
-        gsd[name] = np.where(np.isfinite(s), np.maximum(s, SD_FLOOR), sd)
+        gsd[name] = np.where(np.isfinite(s) & acts[j], np.maximum(s, SD_FLOOR), sd)
     return (*out, gsd)
 
 
@@ -368,6 +386,14 @@ class Emulator:
     def signature(self, effect):
         """Change of ln y at strength 1 (the largest design strength)."""
         return self.deltas[effect][-1]
+
+
+def effect_reach(sim, effects, rows) -> np.ndarray:
+    """(effects x rows) bool: whether each effect can change each row at all, as the simulator
+    declares (``sim.acts_on(effect, row)``; a simulator without it: everywhere)."""
+    acts_on = getattr(sim, "acts_on", None)
+    return np.array([[True if acts_on is None else bool(acts_on(e, r)) for r in rows] for e in effects],
+                    bool).reshape(len(effects), len(rows))
 
 
 SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
@@ -615,7 +641,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     Y = np.array([np.log([v[i] for i in ids]) for v in vals])
     theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
     gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
-    ybar, J, d, sd_sim, reg_dof, cov, gsd = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True)
+    acts = effect_reach(sim, [e for e, _ in groups], all_rows)
+    ybar, J, d, sd_sim, reg_dof, cov, gsd = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True,
+                                                    acts=acts)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs],
                   group_sd=gsd if sim_sd == "per-effect" else None, interpolate_var=emulator_sd == "interpolated")

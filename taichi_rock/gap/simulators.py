@@ -136,6 +136,12 @@ class DEMSimulator:
                                           options=opts, name=name, effects=eff))
         return runs
 
+    def acts_on(self, effect: str, row) -> bool:
+        """Whether ``effect`` can change ``row`` at all: its mechanism is in the row's test
+        (``effects.acting_on``; where it is not, the run is the baseline's and shared with it)."""
+        scen, _ = self.test_options(condition_key(row), row["observable"])
+        return bool(fx.acting_on(scen, {effect: 1.0}))
+
     def cached_costs(self) -> list:
         return wall.cached_costs(self.cache)
 
@@ -360,6 +366,11 @@ class AnalyticSimulator:
         if self.seed_noise:
             ln += self.SEED_COV[obs] * self._normal("seed", int(point["seed"]), r["id"])
         return math.exp(ln)
+
+    def acts_on(self, effect: str, row) -> bool:
+        """As ``DEMSimulator.acts_on``: the effect's tests (``effects.EFFECTS[...].tests``)
+        contain the row's test (the closed form gives the others no term)."""
+        return bool(fx.acting_on({"ccnbd": "cstbd"}.get(row["test"], row["test"]), {effect: 1.0}))
 
     def observe(self, points, rows, allow_failed=False):
         self.n_runs += len(points) * len({condition_key(r) for r in rows})
