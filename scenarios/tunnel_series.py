@@ -398,6 +398,24 @@ coarse full series, its pictures and its discussion are in `docs/tunnel.md`.
 
 NOTES = """## What the lifetimes mean
 
+- **From 0.75 to 1 the lifetime falls: resolved on 48 seeds (session 39,
+  [tunnel_075_1_s48.md](tunnel_075_1_s48.md)).** The same model and options, seeds 0-47 (0-11
+  are this page's runs): 34 of 48 fall (one-sided sign test p = 0.0028; Wilcoxon on log
+  lifetime p = 0.00086), geometric means 1.9e25 -> 6.1e24 s, a factor of 3.1 (mean change of
+  log10 lifetime -0.49 +- 0.14). Blocks of 12 seeds fall in 9, 7, 8 and 10, so this page's tie
+  is twelve seeds' chance. **The thesis's rise from 0.75 to 1 is contradicted by this model.**
+  Between the thesis's values (rerun with the creep fix, [tunnel_k0_fine.md](tunnel_k0_fine.md),
+  12 seeds): geometric means 1.7e25, 4.2e25, 2.7e25, 1.7e25, 1.3e25, 9.2e24 s at k0 = 0.5, 0.65,
+  0.75, 0.85, 0.95, 1; 0.5 -> 0.65 rises (10 of 12, p = 0.019), every later step is a tie; the
+  one-step fall 0.75 -> 0.85 (11 of 12) measured before the fix has gone with it. So above 0.65
+  the lifetime declines slowly, by a factor of about 3 per 0.25 of k0: in HC-1 terms (rate
+  proportional to exp(beta_2s |tau|), beta_2s = 4e-7 / Pa) 2.8 MPa more shear stress on the
+  deciding contacts, while Kirsch's largest wall stress falls from 2.25 s0 to 2 s0 and the
+  length of wall that carries it grows to the whole circumference. At the start of creep k0 = 1
+  has more intact contacts above 50 MPa of shear than 0.75 in 48 of 48 seeds (medians 31 and
+  21), most of them 2-3.5 radii from the centre, in the body of the plate: the higher mean stress
+  raises the grain-scale shear stresses, and HC-1's shear rate answers to |tau| alone
+  (`docs/tunnel_shear_probe.py`; it does not rank single seeds' changes, Spearman +0.12).
 - **Since session 38 the creep step control schedules every sheared contact
   (`taichi_rock/creep.py`'s docstring).** Hillig-Charles lowers J_C with no floor at zero (Eq.
   4.9), so a compressed contact whose friction alone exceeds its shear stress fails too, once J_C
@@ -426,8 +444,8 @@ NOTES = """## What the lifetimes mean
   geometric means 5.2e25 -> 1.6e25 s; before the fix 11 of 12 fell); strength reduction 5.56 ->
   5.31, 9 of 12 fall (p = 0.073). So the finite plate's boundary loads and stress concentrations
   are not what hides the thesis's rise.
-- **Between the thesis's k0 values (session 38, before the creep fix above,
-  [tunnel_k0_fine.md](tunnel_k0_fine.md)).** At
+- **Between the thesis's k0 values (session 38, before the creep fix above; that page is rerun
+  with the fix, first bullet).** At
   k0 = 0.5, 0.65, 0.75, 0.85, 0.95 and 1 (12 seeds each) the geometric-mean lifetimes are 6.9e25,
   1.4e26, 2.0e26, 6.8e25, 8.2e25 and 5.1e25 s: above 0.5 a plateau within a factor of 4 (in
   Hillig-Charles HC-1 terms about 3.5 MPa of shear stress on the deciding contacts), with its
