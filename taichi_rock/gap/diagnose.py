@@ -231,17 +231,17 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     coef = np.zeros((X.shape[1], Y.shape[1]))
     var = np.zeros(Y.shape[1])
     M = np.zeros((Y.shape[1], X.shape[1], X.shape[1]))
+    R = np.zeros(Y.shape)  # residuals (0 where a run did not measure)
     dofs = []
-    Xrow = []
     for j in range(Y.shape[1]):
         Xa = X.copy()
         Xa[:, 1 + k:] *= acts[:, j]  # a group that cannot reach row j: its runs are baseline runs there
-        Xrow.append(Xa)
         Xj, yj = Xa[ok[:, j]], Y[ok[:, j], j]
         coef[:, j] = np.linalg.lstsq(Xj, yj, rcond=None)[0]
+        R[ok[:, j], j] = yj - Xj @ coef[:, j]
         M[j] = np.linalg.pinv(Xj.T @ Xj)
         dof_j = max(len(yj) - np.linalg.matrix_rank(Xj), 1)
-        var[j] = float(np.sum((yj - Xj @ coef[:, j]) ** 2)) / dof_j
+        var[j] = float(np.sum(R[:, j] ** 2)) / dof_j
         dofs.append(dof_j)
     dof = min(dofs) if dofs else 1
     obs = np.array(observables)
@@ -254,8 +254,6 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     out = (*out, M) if cov else out
     if not group_sd:
         return out
-    R = np.where(ok, np.column_stack([Xrow[j] @ coef[:, j] for j in range(Y.shape[1])]), 0.0)
-    R = np.where(ok, Y - R, 0.0)
     gsd = {}
     for j, name in enumerate(group_names):
         mine = G[:, j] > 0
@@ -392,8 +390,9 @@ def effect_reach(sim, effects, rows) -> np.ndarray:
     """(effects x rows) bool: whether each effect can change each row at all, as the simulator
     declares (``sim.acts_on(effect, row)``; a simulator without it: everywhere)."""
     acts_on = getattr(sim, "acts_on", None)
-    return np.array([[True if acts_on is None else bool(acts_on(e, r)) for r in rows] for e in effects],
-                    bool).reshape(len(effects), len(rows))
+    if acts_on is None:
+        return np.ones((len(effects), len(rows)), bool)
+    return np.array([[bool(acts_on(e, r)) for r in rows] for e in effects], bool).reshape(len(effects), len(rows))
 
 
 SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
