@@ -22,6 +22,12 @@ that its worker's resident memory is above ``recycle_rss_mb`` (``RECYCLE_RSS_MB`
 sweep restarts that worker through its nanny (``Client.restart_workers``); a run the worker
 had already begun is run again elsewhere. Workers of a cluster given by ``scheduler`` are
 left alone unless ``recycle_rss_mb`` is given.
+
+Progress: a sweep with runs to do says so on stderr when it starts and then about once a
+minute and at every tenth of the batch (``SweepProgress``): runs finished, failed, elapsed
+time and the time left at the mean pace so far (a gap diagnosis's design is a batch of about
+a thousand runs, 1.5 h on two workers, that said nothing until session 40). ``progress=None``
+keeps it quiet.
 """
 from __future__ import annotations
 
@@ -31,6 +37,7 @@ import json
 import os
 import pathlib
 import sys
+import time
 import traceback
 from dataclasses import asdict, dataclass, field
 
@@ -198,13 +205,54 @@ def _rock_digest(spec) -> str:
     return gap_effects.apply_rock(rocks.load(spec.rock), gap_effects.resolve(spec.effects)).digest()
 
 
+def _stderr(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+class SweepProgress:
+    """Throttled progress lines of one batch: ``start()`` once, ``finished(failed)`` after each
+    run. A line is said at the first run, when the share done passes a tenth, when ``every_s``
+    has passed since the last line, and at the end; the time left is the elapsed time per run
+    so far times the runs left (runs of one batch cost alike to within a factor of a few)."""
+
+    def __init__(self, total: int, already: int = 0, report=_stderr, every_s: float = 60.0, clock=time.monotonic):
+        self.total, self.already, self.report, self.every_s, self.clock = total, already, report, every_s, clock
+        self.done = self.failed = 0
+
+    def start(self) -> None:
+        self.t0 = self.last = self.clock()
+        kept = f" ({self.already} already in the cache)" if self.already else ""
+        self.report(f"sweep: {self.total} run(s) to do{kept}")
+
+    def finished(self, failed: bool = False) -> None:
+        self.done += 1
+        self.failed += bool(failed)
+        now = self.clock()
+        tenth = (10 * self.done) // self.total != (10 * (self.done - 1)) // self.total
+        if self.done == 1 or tenth or now - self.last >= self.every_s or self.done == self.total:
+            self.last = now
+            self.report(self.line(now))
+
+    def line(self, now: float) -> str:
+        el = now - self.t0
+        left = el / self.done * (self.total - self.done)
+        bad = f", {self.failed} failed" if self.failed else ""
+        return (f"sweep: {self.done}/{self.total} runs done ({100 * self.done / self.total:.0f} %{bad}), "
+                f"{_minutes(el)} elapsed, about {_minutes(left)} left")
+
+
+def _minutes(s: float) -> str:
+    return f"{s:.0f} s" if s < 120 else f"{s / 60:.0f} min"
+
+
 def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None, retries: int = 2,
               out_root=None, resume: bool = True, table: str | None = None, client=None,
-              recycle_rss_mb: float | None = None) -> list:
+              recycle_rss_mb: float | None = None, progress=_stderr) -> list:
     """Run every spec through Dask and return one row per spec (``status`` ok / failed / skipped).
     ``client``: an open ``dask.distributed.Client`` to reuse (it is left open).
     ``recycle_rss_mb``: restart a worker whose resident memory after a run is above this
-    (default ``RECYCLE_RSS_MB``; off for a cluster given by ``scheduler``; 0 or less: never)."""
+    (default ``RECYCLE_RSS_MB``; off for a cluster given by ``scheduler``; 0 or less: never).
+    ``progress``: where the batch's progress lines go (``SweepProgress``; default stderr, None: nowhere)."""
     from dask.distributed import as_completed
     specs = [s if isinstance(s, RunSpec) else RunSpec(**s) for s in specs]
     rows, todo = {}, []
@@ -230,9 +278,13 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
     if own:
         client, cluster = _client(scheduler, n_workers)
     restarted = []
+    meter = None
     try:
         futs = {client.submit(run_one, asdict(s), None if out_root is None else str(out_root), key=f"run-{s.key()}",
                               retries=retries, pure=False): s for s in todo}
+        if futs and progress:  # one line per distinct run (a spec listed twice is one task)
+            meter = SweepProgress(len(futs), len(set(rows)), progress)
+            meter.start()
         for fut in (as_completed(futs) if futs else ()):
             s = futs.pop(fut)
             try:
@@ -245,6 +297,8 @@ def run_sweep(specs, scheduler: str | None = None, n_workers: int | None = None,
                     _keep_failure(s, out_root, rows[s.key()]["error"])
             finally:  # a gathered result is kept here only: a worker lost later must not make Dask rerun it
                 fut.release()
+                if meter:
+                    meter.finished(rows.get(s.key(), {}).get("status") == "failed")
     finally:
         if own:
             client.close()

@@ -11,14 +11,17 @@ FAST = {"max_axial_strain": 0.0015, "sample_every": 500, "equilibrium_ratio": 0.
 def test_local_cluster_sweep_with_a_failing_run(tmp_path, monkeypatch):
     specs = [RunSpec("ucs", seed=s, options=FAST) for s in range(3)]
     specs.append(RunSpec("ucs", seed=0, options={**FAST, "width_m": -1.0}, name="bad"))
-    rows = run_sweep(specs, n_workers=2, retries=1, out_root=tmp_path, table=tmp_path / "table.csv")
+    said = []
+    rows = run_sweep(specs, n_workers=2, retries=1, out_root=tmp_path, table=tmp_path / "table.csv",
+                     progress=said.append)
+    assert said[0] == "sweep: 4 run(s) to do" and said[-1].startswith("sweep: 4/4 runs done (100 %, 1 failed)")
     assert [r["status"] for r in rows[:3]] == ["ok"] * 3
     assert rows[3]["status"] == "failed" and "width_m" in rows[3]["error"]
     assert len({r["worker_pid"] for r in rows[:3]}) >= 1
     assert len({r["n_grains"] for r in rows[:3]}) > 1  # different seeds, different tessellations
     assert (tmp_path / "table.csv").read_text().count("\n") == 5
-    again = run_sweep(specs[:3], n_workers=1, out_root=tmp_path)  # resumed: nothing re-run
-    assert all(r["status"].startswith("skipped") for r in again)
+    again = run_sweep(specs[:3], n_workers=1, out_root=tmp_path, progress=said.append)  # resumed: nothing re-run
+    assert all(r["status"].startswith("skipped") for r in again) and len(said) == 5  # and nothing said
     from taichi_rock import sweep
     with monkeypatch.context() as m:  # every run done: no cluster is started for nothing
         m.setattr(sweep, "_client", lambda *a: pytest.fail("a cluster was started for runs all done"))
@@ -162,3 +165,27 @@ def test_a_deterministic_failure_is_kept_and_not_rerun_until_it_goes_stale(tmp_p
     log.unlink()
     run(specs[:1])
     assert calls() == [0]  # stale: tried again
+
+
+def test_progress_lines_come_at_each_tenth_and_once_a_minute_with_the_time_left():
+    from taichi_rock.sweep import SweepProgress
+    t, said = [0.0], []
+    meter = SweepProgress(20, already=3, report=said.append, every_s=60.0, clock=lambda: t[0])
+    meter.start()
+    for k in range(20):
+        t[0] = 5.0 * (k + 1)  # 5 s a run
+        meter.finished(failed=k == 4)
+    assert said[0] == "sweep: 20 run(s) to do (3 already in the cache)"
+    assert said[1] == "sweep: 1/20 runs done (5 %), 5 s elapsed, about 95 s left"
+    assert said[2] == "sweep: 2/20 runs done (10 %), 10 s elapsed, about 90 s left"  # a tenth passed
+    assert said[3] == "sweep: 4/20 runs done (20 %), 20 s elapsed, about 80 s left"
+    assert said[-1] == "sweep: 20/20 runs done (100 %, 1 failed), 100 s elapsed, about 0 s left"
+    assert len(said) == 1 + 1 + 10  # start, the first run, each tenth (the end among them)
+    t[0], said[:] = 0.0, []
+    slow = SweepProgress(1000, report=said.append, every_s=60.0, clock=lambda: t[0])
+    slow.start()
+    for k in range(25):  # 40 s a run: a line every other run, once a minute has passed
+        t[0] = 40.0 * (k + 1)
+        slow.finished()
+    assert said[-1] == "sweep: 25/1000 runs done (2 %), 17 min elapsed, about 650 min left"
+    assert len(said) == 2 + 12  # start, run 1, then runs 3, 5, ..., 25 (80 s after the line before)

@@ -214,7 +214,8 @@ class DEMSimulator:
         if not specs:
             return {}
         res = run_sweep(list(specs.values()), client=self.client, scheduler=self.scheduler,
-                        n_workers=self.n_workers, out_root=self.cache / "runs", retries=1)
+                        n_workers=self.n_workers, out_root=self.cache / "runs", retries=1,
+                        progress=self.progress)
         by = {r["run"]: r for r in res}
         for name, row in by.items():
             if row.get("status") == "failed":
@@ -248,7 +249,7 @@ class DEMSimulator:
         t0 = time.time()
         priced = self._unfinished_wall_s(todo.values(), wall.CostModel(self.cached_costs())) / self._workers()
         res = run_sweep(list(todo.values()), client=self.client, scheduler=self.scheduler, n_workers=self.n_workers,
-                        out_root=self.cache / "runs", retries=1)
+                        out_root=self.cache / "runs", retries=1, progress=self.progress)
         by = {r["run"]: r for r in res}
         fresh = [r for r in res if r.get("status") == "ok"]
         self.n_runs += len(fresh)
