@@ -1,0 +1,34 @@
+"""One twin table from the trials of several ``taichi-rock gap twins --trials ...`` calls on one
+cache, in the order of the full table (``twins.trial_list``), summarised as the full command
+would (``twins.table``).
+
+    python docs/gap/twins/combine.py OUT.md WALL_S "COMMAND" A/trials.json B/trials.json ...
+
+Each trial's diagnosis depends only on its synthetic lab and the shared design runs, so the
+table equals the one the same command without ``--trials`` writes from the same cache (which
+would diagnose all 30 trials again, about 30 min here)."""
+import json
+import pathlib
+import sys
+
+from taichi_rock.gap import effects as fx
+from taichi_rock.gap import synth, twins
+from taichi_rock.gap.diagnose import Plan
+from taichi_rock.io import atomic_write_text
+
+
+def main(out, wall, command, *paths):
+    rows = {r["trial"]: r for p in paths for r in json.loads(pathlib.Path(p).read_text())}
+    order = [t[0] for t in twins.trial_list(10)]
+    results = sorted(rows.values(), key=lambda r: order.index(r["trial"]))
+    plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
+                strengths=(0.5, 1.0), effect_seeds=10)
+    text = twins.table(results, "DEMSimulator", command, float(wall), (0.5, 1.0), plan.as_dict(), 5, "include",
+                       synth.parse_tests("standard"))
+    atomic_write_text(pathlib.Path(out), text)
+    atomic_write_text(pathlib.Path(out).with_suffix(".json"), json.dumps(results, indent=1))
+    print(f"wrote {out}: {len(results)} trials")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
