@@ -7,6 +7,7 @@ candidate, the withheld gap before and with the right effect, for the trials NEW
 counts over them. The trials.json files are what ``taichi-rock gap twins`` writes next to its table.
 """
 import json
+import pathlib
 import sys
 
 
@@ -15,8 +16,8 @@ def fmt(v, spec="{:.2f}"):
 
 
 def main(old_path, new_path):
-    old = {r["trial"]: r for r in json.load(open(old_path))}
-    new = json.load(open(new_path))
+    old = {r["trial"]: r for r in json.loads(pathlib.Path(old_path).read_text())}
+    new = json.loads(pathlib.Path(new_path).read_text())
     print("| trial | verdict (old / new) | ranked first (old / new) | rank of hidden | Delta AIC (top) | "
           "gap withheld before | after (right effect) |")
     print("|---|---|---|---|---|---|---|")
