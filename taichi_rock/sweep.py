@@ -212,7 +212,7 @@ def _stderr(message: str) -> None:
 class SweepProgress:
     """Throttled progress lines of one batch: ``start()`` once, ``finished(failed)`` after each
     run. A line is said at the first run, when the share done passes a tenth, when ``every_s``
-    has passed since the last line, and at the end; the time left is the elapsed time per run
+    has passed since the last line, and so at the end; the time left is the elapsed time per run
     so far times the runs left (runs of one batch cost alike to within a factor of a few)."""
 
     def __init__(self, total: int, already: int = 0, report=_stderr, every_s: float = 60.0, clock=time.monotonic):
@@ -229,7 +229,7 @@ class SweepProgress:
         self.failed += bool(failed)
         now = self.clock()
         tenth = (10 * self.done) // self.total != (10 * (self.done - 1)) // self.total
-        if self.done == 1 or tenth or now - self.last >= self.every_s or self.done == self.total:
+        if self.done == 1 or tenth or now - self.last >= self.every_s:  # the last run passes a tenth
             self.last = now
             self.report(self.line(now))
 

@@ -67,6 +67,14 @@ def _kind(name):
     return "control" if name.startswith("control") else "unlisted" if name.startswith("unlisted") else "effect"
 
 
+def design_plan(strengths=(0.5, 1.0), lhs_points=None, effect_seeds=3, effect_seed_start=0) -> Plan:
+    """The design every trial's diagnosis shares (it depends on knobs and candidates only)."""
+    from . import effects as fx
+    return Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
+                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds,
+                effect_seed_start=effect_seed_start)
+
+
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design",
         emulator_sd="include", noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
@@ -80,10 +88,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     cond_rows = synth.parse_tests(tests)
     # warm the simulator's cache in two big batches (every run side by side): the design of the
     # diagnosis (the same for every trial: it depends on knobs and candidates only) and the synthetic labs
-    from . import effects as fx
-    plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
-                strengths=strengths, lhs_points=lhs_points, effect_seeds=effect_seeds,
-                effect_seed_start=effect_seed_start)
+    plan = design_plan(strengths, lhs_points, effect_seeds, effect_seed_start)
     sim.observe([p for _, _, p in plan.design_points(HALF_WIDTH)], cond_rows, allow_failed=True)
     from .simulators import point
     sim.observe([point(effects=e, seed=synth.specimen_seed(s, j)) for _, e, _, s in trials for j in range(specimens)],

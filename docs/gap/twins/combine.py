@@ -11,9 +11,7 @@ import json
 import pathlib
 import sys
 
-from taichi_rock.gap import effects as fx
 from taichi_rock.gap import synth, twins
-from taichi_rock.gap.diagnose import Plan
 from taichi_rock.io import atomic_write_text
 
 
@@ -21,8 +19,7 @@ def main(out, wall, command, *paths):
     rows = {r["trial"]: r for p in paths for r in json.loads(pathlib.Path(p).read_text())}
     order = [t[0] for t in twins.trial_list(10)]
     results = sorted(rows.values(), key=lambda r: order.index(r["trial"]))
-    plan = Plan(["stiffness", "shear_ratio", "tensile", "cohesion", "friction"], fx.candidates(), 1, None,
-                strengths=(0.5, 1.0), effect_seeds=10)
+    plan = twins.design_plan((0.5, 1.0), effect_seeds=10)
     text = twins.table(results, "DEMSimulator", command, float(wall), (0.5, 1.0), plan.as_dict(), 5, "include",
                        synth.parse_tests("standard"))
     atomic_write_text(pathlib.Path(out), text)
