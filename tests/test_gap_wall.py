@@ -169,7 +169,7 @@ def test_wall_command_replays_the_cache_and_names_a_missing_one(tmp_path, capsys
     assert "--cache" in (e := capsys.readouterr().err) and "no runs folder" in e
 
 
-def test_a_repeated_diagnosis_prices_the_points_its_fits_found(tmp_path):
+def test_a_repeated_diagnosis_prices_the_points_its_fits_found(tmp_path, monkeypatch):
     """Iteration cubes and verification points depend on the fits; a diagnosis of the same rows
     and design finds them again, so the up-front price uses the earlier one's (``wall.remember``)."""
     calls = []
@@ -207,6 +207,10 @@ def test_a_repeated_diagnosis_prices_the_points_its_fits_found(tmp_path):
     assert run(12)[1] == (n_design + k * lhs + verify, 0)
     # another design (one more noise seed) shares nothing
     assert run(1, noise_seeds=4)[1][1] == lhs + verify
+    # nor does another version of the code that decides where the fits lead
+    assert len(diagnose.fits_code()) == 12
+    monkeypatch.setattr(diagnose, "fits_code", lambda: "another code")
+    assert run(1)[1] == (n_design, lhs + verify)
 
 
 def test_busy_machine_is_named(monkeypatch):

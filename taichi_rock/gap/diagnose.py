@@ -56,8 +56,10 @@ for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy import optimize, stats
@@ -604,7 +606,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                           getattr(sim, "base_dict", None), cal_rows, withheld.conditions, knobs,
                           {k: v for k, v in plan.as_dict().items() if k not in ("iterations", "verify_seeds", "runs",
                                                                                 "fits_budget")},
-                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd, GN_RULE])
+                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd, fits_code()])
     known = wall.recall(cache, memo) if cache is not None else {}
     # an earlier diagnosis whose Gauss-Newton stopped early ran fewer cubes than it was allowed
     n_iter = plan.iterations if known.get("stopped") is None else min(plan.iterations, known["stopped"])
@@ -858,7 +860,6 @@ def fit_calls(n_rows, n_knobs, n_candidates, n_strengths, iterations=0, identify
     return calls + draws * cand
 
 
-GN_RULE = "backtracking"  # in the memory's key: centres found by the rule before session 32 are not these
 GN_CONVERGED_STEP = 0.25  # a step shorter than this (of the design's half-width, every knob): converged
 # converged too where a kept step lowered the deviance by less than this, or the kept
 # emulator's optimum promises less: a likelihood ratio under e^0.5, no significant gain,
@@ -867,6 +868,19 @@ GN_CONVERGED_STEP = 0.25  # a step shorter than this (of the design's half-width
 GN_CONVERGED_DEVIANCE = 1.0
 GN_MAX_HALVINGS = 3  # rejected steps in a row before the iterations stop (no better design nearby)
 GN_STOPPED_EARLY = ("converged", "no better design")  # the statuses of a Gauss-Newton that stopped itself
+
+
+FITS_CODE = ("diagnose.py", "data.py", "effects.py", "simulators.py")
+
+
+def fits_code() -> str:
+    """Digest of the source that decides where a diagnosis's fits lead (the statistics, the
+    rows' sds, the effects' reach, the simulators' values), in the wall memory's key: centres
+    that another version of the code found are not priced as known. (Session 41: the real
+    triaxial split was priced on the centres session 36 had found before session 39 changed the
+    regression; its iteration runs were all new, and it took longer than its stated bound.)"""
+    here = Path(__file__).parent
+    return hashlib.sha1(b"".join((here / f).read_bytes() for f in FITS_CODE)).hexdigest()[:12]
 
 
 def _verify_key(cubes, verify_seeds) -> str:
