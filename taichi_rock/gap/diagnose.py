@@ -876,9 +876,10 @@ FITS_CODE = ("diagnose.py", "data.py", "effects.py", "simulators.py")
 def fits_code() -> str:
     """Digest of the source that decides where a diagnosis's fits lead (the statistics, the
     rows' sds, the effects' reach, the simulators' values), in the wall memory's key: centres
-    that another version of the code found are not priced as known. (Session 41: the real
-    triaxial split was priced on the centres session 36 had found before session 39 changed the
-    regression; its iteration runs were all new, and it took longer than its stated bound.)"""
+    that another version of the code found are not priced as known. (Until session 41 the key
+    held a hand-kept name of the Gauss-Newton rule, bumped after session 32's first run under a
+    new rule was priced on the old rule's centres, 55 s against 1,537 s taken; session 39's change
+    of the regression did not bump it.)"""
     here = Path(__file__).parent
     return hashlib.sha1(b"".join((here / f).read_bytes() for f in FITS_CODE)).hexdigest()[:12]
 
