@@ -163,3 +163,40 @@ def test_the_up_front_prediction_counts_every_fit_the_diagnosis_makes(monkeypatc
         kb = len(res["baseline"]["factors"])
         assert n["calls"] == diagnose.fit_calls(len(cal), kb, len(few), 2, 0, ident, draws), (use, len(cal), kb)
         assert res["predicted_wall_s_parts"]["fits"] == pytest.approx(diagnose.LSQ_CALL_S * n["calls"])
+
+
+def test_the_report_opens_with_the_diagnosis_in_short():
+    """``report.in_short``: the rows 2 or more noise units off after calibration (largest first),
+    the best candidate with its Delta AIC and significance, its rivals within 2 in AIC (not one
+    fitted at strength 0), the withheld gap before and after, and what the rows can detect."""
+    from taichi_rock.gap import report
+    res = {"verdict": "unexplained",
+           "residuals": {"calibration": {"ucs peak": {"baseline": -1.2}, "brazilian": {"baseline": 2.5}},
+                         "withheld": {"triaxial s3=30MPa": {"baseline": -3.1}}},
+           "ranking": [{"effect": "breakable_grains", "strength": 0.41, "delta_aic_vs_baseline": -0.58},
+                       {"effect": "friction_softening", "strength": 0.47, "delta_aic_vs_baseline": 0.27},
+                       {"effect": "placebo", "strength": 0.8, "delta_aic_vs_baseline": 1.0},
+                       {"effect": "open_microcracks", "strength": 0.0, "delta_aic_vs_baseline": 1.0}],
+           "best_effect_p_value": 0.865, "gap_after": {"effect": "breakable_grains", "withheld": 0.84,
+                                                       "verified": {"withheld": {"mean": 1.03, "sd": 0.58, "n": 2}}},
+           "gap_before": {"withheld": 2.21, "verified": {"withheld": {"mean": 1.58, "sd": 0.13, "n": 2}}},
+           "identifiability": {"table": [
+               {"effect": e, "strength": s, "rivals": {"baseline": {"p_beats": p}}}
+               for e, s, p in (("platen_friction", 0.5, 0.91), ("breakable_grains", 0.5, 0.56),
+                               ("breakable_grains", 1.0, 0.63), ("placebo", 1.0, 0.95))]}}
+    text = "\n".join(report.in_short(res))
+    assert "- Verdict: **unexplained**." in text
+    assert ("2 rows are 2 or more noise units off: triaxial s3=30MPa (withheld), model below the lab by 3.1; "
+            "brazilian, model above the lab by 2.5.") in text
+    assert "**breakable_grains** at strength 0.41, Delta AIC -0.58" in text and "p = 0.86, not significant" in text
+    assert "Within 2 of it in AIC (the data barely prefer one to the other): friction_softening (+0.27)." in text
+    assert "goes from 1.58 +- 0.13 to 1.03 +- 0.58 with it (real runs, 2 seeds)" in text
+    assert "of 3 candidates, platen_friction would beat a recalibrated model" in text
+    res["residuals"]["withheld"]["triaxial s3=30MPa"]["baseline"] = 0.4
+    res["residuals"]["calibration"]["brazilian"]["baseline"] = 0.3
+    del res["gap_after"]["verified"]
+    text = "\n".join(report.in_short(res))
+    assert "no row is 2 noise units off (the largest: ucs peak, model below the lab by 1.2)" in text
+    assert "goes from 2.21 to 0.84 with it (emulated)" in text
+    res["identifiability"] = {}
+    assert "What these rows can tell" not in "\n".join(report.in_short(res))

@@ -86,6 +86,67 @@ VERDICT_TEXT = {
 }
 
 
+DETECTABLE_P = 0.9  # "In short": a candidate these rows can detect beats a recalibrated baseline with P >= this
+OFF_Z = 2.0  # "In short": a row this many noise units off (|z|) is named as where the gap lies
+
+
+def in_short(r: dict) -> list:
+    """The report's first section: the diagnosis in a few sentences for a reader who has not seen
+    the code (where the gap lies, the best candidate and whether it is significant, how far the
+    withheld gap shrinks, which candidates these calibration rows could detect at all)."""
+    L = ["## In short", "", f"- Verdict: **{r['verdict']}**."]
+    z = {**{i: v["baseline"] for i, v in r["residuals"]["calibration"].items()},
+         **{f"{i} (withheld)": v["baseline"] for i, v in r["residuals"]["withheld"].items()}}
+    z = {i: v for i, v in z.items() if v is not None and not math.isnan(v)}
+    off = sorted((i for i in z if abs(z[i]) >= OFF_Z), key=lambda i: -abs(z[i]))
+
+    def where(i):
+        return f"{i}, model {'above' if z[i] > 0 else 'below'} the lab by {abs(z[i]):.1f}"
+    if off:
+        L.append("- Where the gap lies: after calibrating the model without any effect, "
+                 + ("1 row is" if len(off) == 1 else f"{len(off)} rows are")
+                 + f" {OFF_Z:g} or more noise units off: " + "; ".join(where(i) for i in off) + ".")
+    elif z:
+        worst = max(z, key=lambda i: abs(z[i]))
+        L.append(f"- Where the gap lies: after calibrating the model without any effect, no row is {OFF_Z:g} noise "
+                 f"units off (the largest: {where(worst)}).")
+    ga = r["gap_after"]
+    best = next((c for c in r["ranking"] if c["effect"] == ga.get("effect")), None)
+    if best is not None:
+        p = r.get("best_effect_p_value")
+        L.append(f"- Which effect: the best candidate is **{best['effect']}** at strength {best['strength']:.2f}, "
+                 f"Delta AIC {best['delta_aic_vs_baseline']:+.2f} against the calibrated model without it (below 0: "
+                 "better, below -2: clearly)"
+                 + (f"; likelihood-ratio p = {p:.2g}, " + ("significant" if p < 0.05 else "not significant")
+                    + " (significant: p < 0.05 after correcting for the number of candidates)" if p is not None else "")
+                 + ".")
+        close = [c for c in r["ranking"] if c is not best and c["effect"] != "placebo" and c["strength"] > 0.01
+                 and abs(c["delta_aic_vs_baseline"] - best["delta_aic_vs_baseline"]) < 2]
+        if close:
+            L.append("  Within 2 of it in AIC (the data barely prefer one to the other): "
+                     + ", ".join(f"{c['effect']} ({c['delta_aic_vs_baseline']:+.2f})" for c in close) + ".")
+        gb, vb, va = r["gap_before"], r["gap_before"].get("verified"), ga.get("verified")
+        if vb and va:
+            w0, w1 = vb["withheld"], va["withheld"]
+            L.append(f"- How far it shrinks: on the withheld rows the gap (RMS of z; 1 = the noise) goes from "
+                     f"{fmt(w0['mean'])} +- {fmt(w0['sd'])} to {fmt(w1['mean'])} +- {fmt(w1['sd'])} with it "
+                     f"(real runs, {w0['n']} seeds).")
+        else:
+            L.append(f"- How far it shrinks: on the withheld rows the gap (RMS of z; 1 = the noise) goes from "
+                     f"{fmt(gb['withheld'])} to {fmt(ga['withheld'])} with it (emulated).")
+    table = (r.get("identifiability") or {}).get("table") or []
+    if table:
+        seen = {}
+        for t in table:
+            seen[t["effect"]] = max(seen.get(t["effect"], 0.0), t["rivals"]["baseline"]["p_beats"])
+        can = [e for e, p in seen.items() if p >= DETECTABLE_P and e != "placebo"]
+        L.append(f"- What these rows can tell: of {len(seen)} candidates, "
+                 + (", ".join(can) if can else "none") + f" would beat a recalibrated model at some design strength "
+                 f"with P >= {DETECTABLE_P:g} whatever the lab values; the others would usually go undetected here, "
+                 "so their absence from the top is no evidence against them (table below).")
+    return L + [""]
+
+
 def _emulator_check_text(check: dict) -> str:
     if not check:
         return "not run (no verification runs)"
@@ -172,7 +233,7 @@ def markdown(r: dict, figs=()) -> str:
          f"calibration rows. Simulator: {r['simulator']}, {r['runs']} runs, {r['wall_s']:.0f} s wall "
          f"(predicted up front: {r['predicted_wall_s']:.0f} s"
          + (f", stated bound {r['predicted_wall_bound_s']:.0f} s" if r.get("predicted_wall_bound_s") else "") + ").", "",
-         "## Verdict", "", f"**{r['verdict']}**: {VERDICT_TEXT[r['verdict']]}.", ""]
+         *in_short(r), "## Verdict", "", f"**{r['verdict']}**: {VERDICT_TEXT[r['verdict']]}.", ""]
     if r["verdict"] != "no significant gap" or True:
         L += [f"Kind of gap on the calibration rows: **{r['gap_kind']}** (preset: chi^2 p = "
               f"{r['baseline']['preset_p_value']:.3g}; after calibrating the knobs: chi^2 = {r['baseline']['chi2']:.2f} "
