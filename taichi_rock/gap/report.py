@@ -128,12 +128,11 @@ def in_short(r: dict) -> list:
         gb, vb, va = r["gap_before"], r["gap_before"].get("verified"), ga.get("verified")
         if vb and va:
             w0, w1 = vb["withheld"], va["withheld"]
-            L.append(f"- How far it shrinks: on the withheld rows the gap (RMS of z; 1 = the noise) goes from "
-                     f"{fmt(w0['mean'])} +- {fmt(w0['sd'])} to {fmt(w1['mean'])} +- {fmt(w1['sd'])} with it "
-                     f"(real runs, {w0['n']} seeds).")
+            change = (f"{fmt(w0['mean'])} +- {fmt(w0['sd'])} to {fmt(w1['mean'])} +- {fmt(w1['sd'])} with it "
+                      f"(real runs, {w0['n']} seeds)")
         else:
-            L.append(f"- How far it shrinks: on the withheld rows the gap (RMS of z; 1 = the noise) goes from "
-                     f"{fmt(gb['withheld'])} to {fmt(ga['withheld'])} with it (emulated).")
+            change = f"{fmt(gb['withheld'])} to {fmt(ga['withheld'])} with it (emulated)"
+        L.append(f"- How far it shrinks: on the withheld rows the gap (RMS of z; 1 = the noise) goes from {change}.")
     table = (r.get("identifiability") or {}).get("table") or []
     if table:
         seen = {}
