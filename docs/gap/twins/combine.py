@@ -20,8 +20,14 @@ from taichi_rock.io import atomic_write_text
 
 
 def main(out, wall, command, *paths, effect_seeds=10, sim_sd="pooled"):
+    missing = [p for p in paths if not pathlib.Path(p).is_file()]
+    if missing:
+        raise SystemExit(f"combine.py: trials file(s) not found: {', '.join(missing)} (give each call's trials.json)")
     rows = {r["trial"]: r for p in paths for r in json.loads(pathlib.Path(p).read_text())}
     order = [t[0] for t in twins.trial_list(10)]
+    unknown = sorted(set(rows) - set(order))
+    if unknown:
+        raise SystemExit(f"combine.py: not twin trials of `twins.trial_list`: {', '.join(unknown)}")
     results = sorted(rows.values(), key=lambda r: order.index(r["trial"]))
     plan = twins.design_plan((0.5, 1.0), effect_seeds=effect_seeds)
     text = twins.table(results, "DEMSimulator", command, float(wall), (0.5, 1.0), plan.as_dict(), 5, "include",
