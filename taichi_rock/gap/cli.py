@@ -63,6 +63,10 @@ def add_parser(sub):
     t.add_argument("--replicates", type=_positive_int("--replicates"), default=1,
                    help="synthetic labs (lab seeds) per effect trial, 1-10; lab k of trial NAME is NAME#k "
                         "(default %(default)s)")
+    t.add_argument("--split", default="fixed", choices=["fixed", "shows-most"],
+                   help="fixed: each trial's listed withheld rows; shows-most: an effect trial withholds the regime "
+                        "where its hidden effect shows most, chosen from the design runs before any lab value is "
+                        "seen (taichi_rock.gap.regime; default %(default)s)")
     _design_args(t)
     _sim_args(t)
     t.set_defaults(func=cmd_twins)
@@ -330,7 +334,8 @@ def cmd_twins(args):
                   effect_seed_start=args.effect_seed_start, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                   sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
-                  replicates=args.replicates, only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
+                  replicates=args.replicates, split=args.split,
+                  only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:
         if close:

@@ -20,11 +20,12 @@ import numpy as np
 
 from ..io import atomic_write_text
 from ..params import ParameterError
-from . import data, synth
+from . import data, regime, synth
 from .diagnose import HALF_WIDTH, Plan, diagnose, rms
 from .report import effect_seed_text, fmt
 
-HIGH_S3 = "test=triaxial,s3>=20MPa"
+HIGH_S3 = regime.HIGH_S3
+SPLITS = ("fixed", "shows-most")  # which rows a trial withholds: ``run``
 SPECIMENS = 3  # synthetic specimens per condition, as a lab campaign tests three or more
 # (name, hidden effects, withheld selector, synthetic-lab seed)
 TRIALS = [
@@ -78,7 +79,14 @@ def design_plan(strengths=(0.5, 1.0), lhs_points=None, effect_seeds=3, effect_se
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design",
         emulator_sd="include", noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
-        progress=print) -> list:
+        split="fixed", progress=print) -> list:
+    """Every trial (``only``: those named), the table at ``out`` and ``trials.json`` beside it.
+    ``split``: "fixed" withholds each trial's ``TRIALS`` selector; "shows-most" withholds, for an
+    effect trial, the regime where its hidden effect at its strength shows most before any lab
+    value is seen (``regime``: the largest noise-free gap before over ``regime.REGIMES``, from the
+    shared design runs), the controls and the unlisted cause keeping theirs."""
+    if split not in SPLITS:
+        raise ParameterError(f"--split {split!r}: valid: {', '.join(SPLITS)}")
     t0 = time.time()
     every = trial_list(replicates)
     if only is not None and set(only) - {t[0] for t in every}:
@@ -95,22 +103,31 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                 cond_rows, allow_failed=True)
     results = []
     folder = pathlib.Path(out).with_suffix("")
+    opts = {"knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd}
+    design = {"strengths": strengths, "lhs_points": lhs_points, "effect_seeds": effect_seeds,
+              "effect_seed_start": effect_seed_start}
+    regimes = {}  # (effect, strength) -> {regime: noise-free gap before}, computed once per run
     for name, eff, withhold, seed in trials:
+        hidden = next(iter(eff), None)
+        if split == "shows-most" and _kind(name) == "effect":
+            key = (hidden, eff[hidden])
+            if key not in regimes:
+                regimes[key] = regime.regime_gaps(sim, cond_rows, design, *key, specimens, **opts)
+                progress(f"{hidden}@{eff[hidden]:g}: noise-free gaps before "
+                         + ", ".join(f"{k} {fmt(v)}" for k, v in regimes[key].items()))
+            withhold = regime.shows_most(regimes[key])
         rows = synth.synthesize(sim, rock, tests, eff, seed, specimens=specimens)
         for r in rows:  # as gap diagnose reads them from a CSV: no hidden-effect note, specimens merged
             r["note"] = ""
         rows = data.merge_repeats(rows)
         cal, held = data.split([dict(r) for r in rows], withhold)
-        hidden = next(iter(eff), None)
-        res = diagnose(sim, cal, held, verify_seeds=verify_seeds, strengths=strengths, lhs_points=lhs_points,
-                       effect_seeds=effect_seeds, effect_seed_start=effect_seed_start,
-                       truth=(hidden, eff.get(hidden, 0.0)), knob_bound=knob_bound,
-                       emulator_sd=emulator_sd, noise_pool=noise_pool, sim_sd=sim_sd, identify=identify,
-                       identify_draws=identify_draws, progress=lambda m: None)
+        res = diagnose(sim, cal, held, verify_seeds=verify_seeds, **design, truth=(hidden, eff.get(hidden, 0.0)),
+                       **opts, identify=identify, identify_draws=identify_draws, progress=lambda m: None)
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden),
                "withheld": withhold,
+               "regime_gaps": regimes.get((hidden, eff.get(hidden))) if split == "shows-most" else None,
                "verdict": res["verdict"], "top": top, "ranked_first": top == hidden,
                "rank_of_hidden": None if right is None else 1 + [c["effect"] for c in res["ranking"]].index(hidden),
                "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],
@@ -144,9 +161,25 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_').replace('#', '_lab')}.json",
                           json.dumps(res, indent=1, default=str))
     atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0, strengths,
-                                               plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd))
+                                               plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd,
+                                               split))
     atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
     return results
+
+
+def _split_text(results) -> str:
+    """The header's sentence on ``--split shows-most``: each effect's regime and its noise-free gaps."""
+    seen = {}
+    for r in results:
+        if r.get("regime_gaps"):
+            seen.setdefault(f"{r['hidden']}@{r['strength']:g}", (r["withheld"], r["regime_gaps"]))
+    per = "; ".join(f"{k}: `{w}` (" + ", ".join(f"{reg.replace('test=', '')} {fmt(g)}" for reg, g in gaps.items())
+                    + ")" for k, (w, gaps) in seen.items())
+    return ("Withheld rows (`--split shows-most`, `taichi_rock.gap.regime`): for each hidden effect and strength "
+            "the regime where it shows most, chosen before any lab value is seen: the largest gap the calibrated "
+            "baseline leaves on a regime's rows when the lab is the effect's own design realisations without "
+            f"noise (the criterion needs >= {regime.ATTAINABLE_G:.1f}); controls and the unlisted cause withhold "
+            f"`{HIGH_S3}`. {per}.")
 
 
 def _sep(sep):
@@ -244,7 +277,7 @@ def _strength_lines(s) -> list:
 
 
 def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, specimens=1, emulator_sd=None,
-          rows=None, noise_pool="observable", sim_sd="pooled") -> str:
+          rows=None, noise_pool="observable", sim_sd="pooled", split="fixed") -> str:
     s = summary(results)
     rows = synth.parse_tests("standard") if rows is None else rows
     per_test = {}  # test -> its observables, in order (dict keys as an ordered set)
@@ -261,7 +294,8 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          f"Emulator design strengths: {', '.join(map(str, strengths))} (linear in between)"
          + (f"; the emulator is a regression over {plan['noise_seeds']} baseline realisations, a Latin hypercube of "
             f"{plan['lhs_points']} knob settings and {plan['effect_seeds']} realisations per candidate and strength"
-            f"{effect_seed_text(plan)} (`taichi_rock.gap.diagnose`)" if plan else "") + ".", "",
+            f"{effect_seed_text(plan)} (`taichi_rock.gap.diagnose`)" if plan else "") + "."
+         + ("" if split == "fixed" else " " + _split_text(results)), "",
          f"- hidden effect ranked first: **{s['ranked_first']} of {s['effect_trials']}** effect trials "
          f"(criterion >= 80 %)" + ("" if s["expected_ranked_first"] is None else
                                    f"; attainable (the same fits on {s['identify_draws']} noisy copies of each truth "
