@@ -1,0 +1,52 @@
+"""Where a hidden effect shows most (``taichi_rock.gap.regime``), on the analytic stand-in."""
+import math
+
+import numpy as np
+import pytest
+
+from taichi_rock.gap import regime, synth, twins
+from taichi_rock.gap.data import DEFAULT_COV
+from taichi_rock.gap.simulators import AnalyticSimulator, point
+
+DESIGN = {"strengths": (0.5, 1.0), "lhs_points": None, "effect_seeds": 3, "effect_seed_start": 0}
+ROWS = synth.parse_tests("standard")
+
+
+def test_the_noise_free_lab_is_the_geometric_mean_of_the_effects_design_realisations():
+    sim = AnalyticSimulator()
+    rows = regime.noise_free_lab(sim, ROWS, twins.design_plan(**DESIGN), "breakable_grains", 1.0, 5)
+    runs = [sim.observe([point(effects={"breakable_grains": 1.0}, seed=k)], ROWS)[0] for k in range(3)]
+    assert [r["id"] for r in rows] == [r["id"] for r in ROWS]
+    for r in rows:
+        assert r["value"] == pytest.approx(math.exp(np.mean([math.log(v[r["id"]]) for v in runs])), rel=1e-12)
+        assert r["scatter"] / r["value"] == pytest.approx(DEFAULT_COV[r["observable"]])
+        assert r["n_specimens"] == 5 and not r["censored"]
+    with pytest.raises(ValueError, match="no design runs"):
+        regime.noise_free_lab(sim, ROWS, twins.design_plan(**DESIGN), "breakable_grains", 0.7, 5)
+
+
+def test_an_effect_shows_most_where_its_signature_is_and_the_baseline_nowhere():
+    """Breakable grains cap the confined peaks (ln y -1.03 at s3 = 20 MPa, -1.06 at 30 in the stand-in,
+    Poisson's ratio -2.1 and -5.0): their gap is largest at high confinement and far above the criterion's
+    3.2; the baseline's own realisations leave a gap of noise size (< 1) in every regime."""
+    sim = AnalyticSimulator()
+    regimes = ("test=ucs", regime.HIGH_S3, "test=triaxial")
+    bg = regime.regime_gaps(sim, ROWS, DESIGN, "breakable_grains", 1.0, 5, regimes=regimes)
+    assert bg["test=triaxial"] is None  # 15 of the 22 rows withheld: 7 left, too few to calibrate 5 knobs on
+    assert regime.shows_most(bg) == regime.HIGH_S3 and bg[regime.HIGH_S3] > 3 * regime.ATTAINABLE_G
+    base = regime.regime_gaps(sim, ROWS, DESIGN, None, 1.0, 5, regimes=regimes)
+    assert all(g < 1.0 for g in base.values() if g is not None)
+
+
+def test_shows_most_takes_the_largest_gap_skips_regimes_without_enough_rows_and_breaks_ties_in_order():
+    assert regime.shows_most({"a": 1.0, "b": None, "c": 2.5, "d": 2.0}) == "c"
+    assert regime.shows_most({"a": 2.0, "b": 2.0}) == "a"
+    assert regime.ATTAINABLE_G == pytest.approx(math.sqrt(1 / 0.09 - 1))  # sqrt(g^2 + 1) = 1 / 0.3
+    with pytest.raises(ValueError):
+        regime.shows_most({"a": None})
+
+
+def test_twins_reject_an_unknown_split():
+    from taichi_rock.params import ParameterError
+    with pytest.raises(ParameterError, match="--split"):
+        twins.run(AnalyticSimulator(), "/nonexistent/t.md", split="by-hand")
