@@ -50,3 +50,24 @@ def test_twins_reject_an_unknown_split():
     from taichi_rock.params import ParameterError
     with pytest.raises(ParameterError, match="--split"):
         twins.run(AnalyticSimulator(), "/nonexistent/t.md", split="by-hand")
+
+
+def test_an_interrupted_twin_table_resumes_at_the_first_unfinished_trial_and_reads_what_it_computed(tmp_path,
+                                                                                                  monkeypatch):
+    """The second call finds both trials finished with the same settings and code: it diagnoses
+    nothing (``diagnose`` would raise) and writes the same rows; a changed setting diagnoses again."""
+    sim = AnalyticSimulator()
+    out = tmp_path / "t.md"
+    trials = ["strength_heterogeneity@1.0", "control-0"]
+    first = twins.run(sim, out, only=trials, split="shows-most", progress=lambda m: None)
+    assert first[0]["withheld"] == regime.shows_most(first[0]["regime_gaps"])
+
+    def no_diagnosis(*a, **k):
+        raise AssertionError("a finished trial was diagnosed again")
+    monkeypatch.setattr(twins, "diagnose", no_diagnosis)
+    monkeypatch.setattr(regime, "diagnose", no_diagnosis)
+    said = []
+    again = twins.run(sim, out, only=trials, split="shows-most", progress=said.append)
+    assert again == first and sum("resumed" in m for m in said) == 2
+    with pytest.raises(AssertionError, match="diagnosed again"):  # other settings: not the same trial
+        twins.run(sim, out, only=trials[1:], split="shows-most", specimens=2, progress=lambda m: None)

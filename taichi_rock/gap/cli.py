@@ -53,7 +53,8 @@ def add_parser(sub):
     d.add_argument("--out", required=True)
     _sim_args(d)
     d.set_defaults(func=cmd_diagnose)
-    t = gs.add_parser("twins", help="twin experiments: hidden effects, controls; writes the table of all trials")
+    t = gs.add_parser("twins", help="twin experiments: hidden effects, controls; writes the table of all trials "
+                      "(a rerun with the same settings resumes at the first trial not finished)")
     t.add_argument("--out", default="docs/gap_twins.md")
     t.add_argument("--verify-seeds", type=int, default=0)
     t.add_argument("--trials", default=None, help="comma list of trial names (default: all)")

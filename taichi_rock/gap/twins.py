@@ -12,6 +12,7 @@ with its binomial confidence interval, not read off 12.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import pathlib
 import time
@@ -20,8 +21,8 @@ import numpy as np
 
 from ..io import atomic_write_text
 from ..params import ParameterError
-from . import data, regime, synth
-from .diagnose import HALF_WIDTH, Plan, diagnose, rms
+from . import data, regime, synth, wall
+from .diagnose import HALF_WIDTH, Plan, diagnose, fits_code, rms
 from .report import effect_seed_text, fmt
 
 HIGH_S3 = regime.HIGH_S3
@@ -107,22 +108,40 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     design = {"strengths": strengths, "lhs_points": lhs_points, "effect_seeds": effect_seeds,
               "effect_seed_start": effect_seed_start}
     regimes = {}  # (effect, strength) -> {regime: noise-free gap before}, computed once per run
+    settings = [type(sim).__name__, getattr(sim, "rock", None), str(getattr(sim, "resolution", None)),
+                str(getattr(sim, "cache", None)), rock, tests, specimens, design, opts, verify_seeds, identify,
+                identify_draws, split, _code_digest()]
     for name, eff, withhold, seed in trials:
         hidden = next(iter(eff), None)
-        if split == "shows-most" and _kind(name) == "effect":
-            key = (hidden, eff[hidden])
-            if key not in regimes:
-                regimes[key] = regime.regime_gaps(sim, cond_rows, design, *key, specimens, **opts)
-                progress(f"{hidden}@{eff[hidden]:g}: noise-free gaps before "
-                         + ", ".join(f"{k} {fmt(v)}" for k, v in regimes[key].items()))
-            withhold = regime.shows_most(regimes[key])
-        rows = synth.synthesize(sim, rock, tests, eff, seed, specimens=specimens)
-        for r in rows:  # as gap diagnose reads them from a CSV: no hidden-effect note, specimens merged
-            r["note"] = ""
-        rows = data.merge_repeats(rows)
-        cal, held = data.split([dict(r) for r in rows], withhold)
-        res = diagnose(sim, cal, held, verify_seeds=verify_seeds, **design, truth=(hidden, eff.get(hidden, 0.0)),
-                       **opts, identify=identify, identify_draws=identify_draws, progress=lambda m: None)
+        path = folder / f"{name.replace(':', '_').replace('@', '_').replace('#', '_lab')}.json"
+        resume_key = wall.memo_key([*settings, name, eff, withhold, seed])
+        res = _finished(path, resume_key)
+        if res is not None:  # this trial's diagnosis, by this code with these settings, finished before
+            withhold = res["withheld_selector"]
+            if res.get("regime_gaps"):
+                regimes.setdefault((hidden, eff[hidden]), res["regime_gaps"])
+            progress(f"{name}: resumed from {path}")
+        else:
+            if split == "shows-most" and _kind(name) == "effect":
+                key = (hidden, eff[hidden])
+                if key not in regimes:
+                    regimes[key] = regime.regime_gaps(sim, cond_rows, design, *key, specimens, **opts)
+                    progress(f"{hidden}@{eff[hidden]:g}: noise-free gaps before "
+                             + ", ".join(f"{k} {fmt(v)}" for k, v in regimes[key].items()))
+                withhold = regime.shows_most(regimes[key])
+            rows = synth.synthesize(sim, rock, tests, eff, seed, specimens=specimens)
+            for r in rows:  # as gap diagnose reads them from a CSV: no hidden-effect note, specimens merged
+                r["note"] = ""
+            rows = data.merge_repeats(rows)
+            cal, held = data.split([dict(r) for r in rows], withhold)
+            res = diagnose(sim, cal, held, verify_seeds=verify_seeds, **design, truth=(hidden, eff.get(hidden, 0.0)),
+                           **opts, identify=identify, identify_draws=identify_draws, progress=lambda m: None)
+            res["twins_resume_key"] = resume_key
+            res["regime_gaps"] = regimes.get((hidden, eff.get(hidden))) if split == "shows-most" else None
+            # json as written, so that a resumed trial reads exactly what a fresh one computed
+            res = json.loads(json.dumps(res, default=str))
+            folder.mkdir(parents=True, exist_ok=True)
+            atomic_write_text(path, json.dumps(res, indent=1))
         top = res["ranking"][0]["effect"]
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden),
@@ -157,14 +176,30 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         results.append(row)
         progress(f"{name}: {res['verdict']}, top {top}, withheld gap {g0:.2f} -> "
                  f"{'-' if g1 is None else f'{g1:.2f}'}")
-        folder.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(folder / f"{name.replace(':', '_').replace('@', '_').replace('#', '_lab')}.json",
-                          json.dumps(res, indent=1, default=str))
     atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0, strengths,
                                                plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd,
                                                split))
     atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
     return results
+
+
+def _code_digest() -> str:
+    """The code a twin trial's result rests on: the diagnosis's fits (``diagnose.fits_code``) and
+    this module and ``regime``, which choose the withheld rows and build the row."""
+    here = pathlib.Path(__file__).parent
+    return fits_code() + hashlib.sha1(b"".join((here / f).read_bytes() for f in ("twins.py", "regime.py",
+                                                                                 "synth.py"))).hexdigest()[:12]
+
+
+def _finished(path, key):
+    """The diagnosis a trial's file holds if an earlier run wrote it with the same resume key
+    (same simulator, cache, settings, trial and code), else None: an interrupted table resumes at
+    the first trial it had not finished; any change of settings or code diagnoses again."""
+    try:
+        res = json.loads(pathlib.Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+    return res if isinstance(res, dict) and res.get("twins_resume_key") == key else None
 
 
 def _split_text(results) -> str:
