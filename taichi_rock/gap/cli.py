@@ -64,7 +64,7 @@ def add_parser(sub):
     t.add_argument("--replicates", type=_positive_int("--replicates"), default=1,
                    help="synthetic labs (lab seeds) per effect trial, 1-10; lab k of trial NAME is NAME#k "
                         "(default %(default)s)")
-    t.add_argument("--split", default="fixed", choices=["fixed", "shows-most"],
+    t.add_argument("--split", default="fixed", choices=twins_splits(),
                    help="fixed: each trial's listed withheld rows; shows-most: an effect trial withholds the regime "
                         "where its hidden effect shows most, chosen from the design runs before any lab value is "
                         "seen (taichi_rock.gap.regime; default %(default)s)")
@@ -77,6 +77,11 @@ def add_parser(sub):
     w.add_argument("--pause", type=float, default=25.0, help="s between two runs' finish that starts a new batch")
     w.add_argument("--least", type=_positive_int("--least"), default=20, help="smallest batch replayed")
     w.set_defaults(func=cmd_wall)
+
+
+def twins_splits():
+    from .twins import SPLITS
+    return list(SPLITS)
 
 
 def twins_specimens():

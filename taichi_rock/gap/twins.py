@@ -146,7 +146,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
         right = next((c for c in res["ranking"] if c["effect"] == hidden), None)
         row = {"trial": name, "lab": lab_of(name), "kind": _kind(name), "hidden": hidden, "strength": eff.get(hidden),
                "withheld": withhold,
-               "regime_gaps": regimes.get((hidden, eff.get(hidden))) if split == "shows-most" else None,
+               "regime_gaps": res.get("regime_gaps"),
                "verdict": res["verdict"], "top": top, "ranked_first": top == hidden,
                "rank_of_hidden": None if right is None else 1 + [c["effect"] for c in res["ranking"]].index(hidden),
                "gap_before_cal": res["gap_before"]["calibration"], "gap_before_withheld": res["gap_before"]["withheld"],

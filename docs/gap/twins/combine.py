@@ -31,7 +31,8 @@ def main(out, wall, command, *paths, effect_seeds=10, sim_sd="pooled"):
     results = sorted(rows.values(), key=lambda r: order.index(r["trial"]))
     plan = twins.design_plan((0.5, 1.0), effect_seeds=effect_seeds)
     text = twins.table(results, "DEMSimulator", command, float(wall), (0.5, 1.0), plan.as_dict(), 5, "include",
-                       synth.parse_tests("standard"), sim_sd=sim_sd)
+                       synth.parse_tests("standard"), sim_sd=sim_sd,
+                       split="shows-most" if any(r.get("regime_gaps") for r in results) else "fixed")
     atomic_write_text(pathlib.Path(out), text)
     atomic_write_text(pathlib.Path(out).with_suffix(".json"), json.dumps(results, indent=1))
     print(f"wrote {out}: {len(results)} trials")
