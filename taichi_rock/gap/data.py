@@ -35,6 +35,11 @@ OBSERVABLES = {
     ("triaxial", "poisson_ratio"): "poisson_ratio",
     ("triaxial", "volumetric_reversal_stress"): "volumetric_reversal_stress_pa",
     ("triaxial", "crack_initiation_stress"): "crack_initiation_stress_pa",
+    # the extended set (``synth.EXTENDED``): ucs and triaxial report the same six observables
+    ("ucs", "volumetric_reversal_stress"): "volumetric_reversal_stress_pa",
+    ("ucs", "volumetric_strain_at_reversal"): "volumetric_strain_at_reversal",
+    ("triaxial", "strain_at_peak"): "axial_strain_at_peak",
+    ("triaxial", "volumetric_strain_at_reversal"): "volumetric_strain_at_reversal",
     ("brazilian", "tensile_strength"): "tensile_strength_pa",
     ("cstbd", "K_Ic"): "k_ic_pa_sqrt_m",
     ("cstbd", "K_IIc"): "k_iic_pa_sqrt_m",
@@ -46,10 +51,12 @@ OBSERVABLES = {
 # lab-like relative scatter assumed where a row gives none (stated in every report)
 DEFAULT_COV = {"peak_axial_stress": 0.05, "youngs_modulus": 0.05, "poisson_ratio": 0.08, "strain_at_peak": 0.08,
                "volumetric_reversal_stress": 0.08, "tensile_strength": 0.10, "K_Ic": 0.08, "K_IIc": 0.10,
-               "crack_initiation_stress": 0.15, "lifetime": 2.3}
+               "crack_initiation_stress": 0.15, "lifetime": 2.3, "volumetric_strain_at_reversal": 0.15}
 # lifetime: one decade in ln units; crack initiation (an onset picked from acoustic emission or
 # the lateral strain, e.g. Eberhardt et al. 1998): assumed to scatter more between specimens
-# than the peak (an assumption, not a measured lab figure)
+# than the peak (an assumption, not a measured lab figure); the volumetric strain at the reversal
+# (the largest compaction before dilatancy, from axial and lateral strain gauges): assumed as the
+# crack initiation stress, an assumption too
 
 ALIASES = {"s3": "s3_pa", "theta": "theta_deg", "lr": "load_ratio"}
 UNIT = {"mpa": 1e6, "gpa": 1e9, "kpa": 1e3, "pa": 1.0, "deg": 1.0, "s": 1.0, "": 1.0}

@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .. import RESULTS_VERSION, calibrate, io, rocks
-from ..analysis.thresholds import crack_initiation_stress
+from ..analysis.thresholds import crack_initiation_stress, volumetric_reversal
 from ..params import ParameterError
 from ..sweep import FAILED
 from . import effects as fx
@@ -74,6 +74,7 @@ class DEMSimulator:
         self.n_runs = 0
         self.run_log = []
         self.failed_runs = []
+        self._curve_values = {}  # (run, summary key) -> value recomputed from its curves
 
     # -------------------------------------------------------- specs
     def _preset(self, factors):
@@ -223,17 +224,19 @@ class DEMSimulator:
         return {key: float(by[name]["peak_load_n_per_m"]) for key, name in where.items()}
 
     def _from_curves(self, name, key, row):
-        """A value a run from before the summary held it (e.g. the crack initiation stress,
-        added in session 21) recomputed from that run's ``curves.csv``; None if it cannot be."""
-        if key != "crack_initiation_stress_pa":
+        """A value the run's summary does not hold, recomputed from its ``curves.csv``: the
+        crack initiation stress of a run from before the summary held it (added in session 21),
+        and the volumetric reversal of a UCS run (its stress and compaction), which only the
+        triaxial summary holds; None if it cannot be."""
+        if key not in CURVE_VALUES:
             return None
-        path = self.cache / "runs" / name / "curves.csv"
-        if not path.exists():
-            return None
-        cols = io.read_curves(path)
-        if len(cols.get("axial_stress_pa", [])) < 3:
-            return None
-        return crack_initiation_stress(cols, float((row.get("options") or {}).get("confining_pa", 0.0)))
+        memo = self._curve_values  # a finished run's curves never change
+        if (name, key) not in memo:
+            path = self.cache / "runs" / name / "curves.csv"
+            cols = io.read_curves(path) if path.exists() else {}
+            memo[(name, key)] = (None if len(cols.get("axial_stress_pa", [])) < 3 else
+                                 CURVE_VALUES[key](cols, float((row.get("options") or {}).get("confining_pa", 0.0))))
+        return memo[(name, key)]
 
     def observe(self, points, rows, allow_failed=False):
         """Values per point (see the module docstring). A run that fails (e.g. a numerical
@@ -277,6 +280,21 @@ class DEMSimulator:
         return out
 
 
+def _reversal(cols, confining_pa, what):
+    """Stress or volumetric strain at the pre-peak maximum of the compaction-positive volumetric
+    strain (``thresholds.volumetric_reversal``, as the triaxial scenario's summary)."""
+    if "volumetric_strain" not in cols:
+        return None
+    t = volumetric_reversal(cols["axial_stress_pa"], cols["volumetric_strain"], confining_pa)
+    return t.stress_pa if what == "stress" else float(cols["volumetric_strain"][t.index])
+
+
+# summary keys a compression run's curves give where its summary holds none
+CURVE_VALUES = {"crack_initiation_stress_pa": crack_initiation_stress,
+                "volumetric_reversal_stress_pa": lambda c, s3: _reversal(c, s3, "stress"),
+                "volumetric_strain_at_reversal": lambda c, s3: _reversal(c, s3, "strain")}
+
+
 class AnalyticSimulator:
     """Closed-form stand-in with the DEM simulator's interface (fast unit tests of the
     diagnosis): ln y = ln y_base(observable, s3) + sum_k a_k ln f_k + sum_e s_e^p sig_e(observable, s3)
@@ -286,7 +304,8 @@ class AnalyticSimulator:
     the UCS and E and raise nu at low confinement; friction softening lowers the confined
     peaks more than the UCS; breakable grains cap the confined peaks; open microcracks and
     strength heterogeneity lower the crack initiation stress, by 2.2 and 1.8 in ln y in the
-    UCS and less when confined; coarse DEM, 5 realisations at strength 1, session 21).
+    UCS and less when confined; coarse DEM, 5 realisations at strength 1, session 21; the volumetric
+    strain at the reversal: the shift of the mean over 20 realisations at strength 1, session 44).
     Lifetimes: ln t = ln t0 - 45 f_sens (LR - 0.85) - ln f_rate - ln(velocity factor)."""
 
     S3 = (0.0, 10e6, 20e6, 30e6)
@@ -294,7 +313,8 @@ class AnalyticSimulator:
             "poisson_ratio": (0.22,) * 4, "strain_at_peak": (5e-3, 1.2e-2, 1.6e-2, 2.0e-2),
             "volumetric_reversal_stress": (170e6, 450e6, 700e6, 850e6), "tensile_strength": (13e6,) * 4,
             "K_Ic": (3.0e6,) * 4, "K_IIc": (2.8e6,) * 4, "lifetime": (1e4,) * 4,
-            "crack_initiation_stress": (112e6, 158e6, 193e6, 224e6)}
+            "crack_initiation_stress": (112e6, 158e6, 193e6, 224e6),
+            "volumetric_strain_at_reversal": (2.2e-3, 3.4e-3, 4.3e-3, 5.0e-3)}
     # d ln y / d ln f_knob
     KNOB = {"peak_axial_stress": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35},
             "volumetric_reversal_stress": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35},
@@ -303,35 +323,42 @@ class AnalyticSimulator:
             "strain_at_peak": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35, "stiffness": -1.0},
             "tensile_strength": {"tensile": 1.0}, "K_Ic": {"tensile": 0.9, "cohesion": 0.1},
             "K_IIc": {"cohesion": 0.7, "tensile": 0.3}, "lifetime": {"creep_rate": -1.0},
-            "crack_initiation_stress": {"cohesion": 0.35, "friction": 0.25, "stiffness": 0.18}}
+            "crack_initiation_stress": {"cohesion": 0.35, "friction": 0.25, "stiffness": 0.18},
+            "volumetric_strain_at_reversal": {"cohesion": 0.6, "tensile": 0.3, "friction": 0.35, "stiffness": -1.0}}
     # log-signature at strength 1 per observable at s3 = 0, 10, 20, 30 MPa; exponent p of the strength
     SIG = {
         "platen_friction": ({"peak_axial_stress": (0.45, 0.25, 0.22, 0.2), "poisson_ratio": (0.55, 0.9, 1.0, 1.0),
-                             "youngs_modulus": (-0.06,) * 4, "volumetric_reversal_stress": (0.4, 0.25, 0.2, 0.2)}, 1.3),
+                             "youngs_modulus": (-0.06,) * 4, "volumetric_reversal_stress": (0.4, 0.25, 0.2, 0.2),
+                             "volumetric_strain_at_reversal": (0.23, 0.27, 0.31, 0.34)}, 1.3),
         "friction_softening": ({"peak_axial_stress": (-0.15, -0.3, -0.45, -0.6),
                                 "volumetric_reversal_stress": (-0.15, -0.3, -0.45, -0.6),
                                 "strain_at_peak": (-0.1, -0.25, -0.4, -0.5),
+                                "volumetric_strain_at_reversal": (-0.09, -0.27, -0.39, -0.46),
                                 "crack_initiation_stress": (-0.06, -0.08, -0.1, -0.17)}, 1.0),
         "open_microcracks": ({"peak_axial_stress": (-0.5, -0.35, -0.3, -0.3), "youngs_modulus": (-0.2, -0.05, 0, 0),
                               "poisson_ratio": (0.3, 0.12, 0.05, 0.0), "tensile_strength": (-0.2,) * 4,
-                              "K_Ic": (-0.15,) * 4, "crack_initiation_stress": (-2.23, -1.05, -0.96, -0.91)}, 1.0),
+                              "K_Ic": (-0.15,) * 4, "crack_initiation_stress": (-2.23, -1.05, -0.96, -0.91),
+                              "volumetric_strain_at_reversal": (-0.8, -0.53, -0.39, -0.3)}, 1.0),
         "strength_heterogeneity": ({"peak_axial_stress": (-0.05, -0.08, -0.1, -0.1), "tensile_strength": (0.17,) * 4,
-                                    "K_Ic": (-0.35,) * 4, "crack_initiation_stress": (-1.83, -0.81, -0.5, -0.39)}, 1.0),
+                                    "K_Ic": (-0.35,) * 4, "crack_initiation_stress": (-1.83, -0.81, -0.5, -0.39),
+                                    "volumetric_strain_at_reversal": (-0.21, -0.05, 0.01, 0.02)}, 1.0),
         "out_of_plane": ({"poisson_ratio": (-0.2, 0.1, 0.25, 0.32), "youngs_modulus": (-0.035, -0.05, -0.06, -0.065),
-                          "peak_axial_stress": (-0.04, 0.05, 0.1, 0.13)}, 1.0),
+                          "peak_axial_stress": (-0.04, 0.05, 0.1, 0.13),
+                          "volumetric_strain_at_reversal": (0.11, 0.09, 0.1, 0.13)}, 1.0),
         # measured: ``taichi-rock gap signature --effect breakable_grains`` (coarse DEM, seed 0, s = 1;
         # docs/gap/breakable_grains_signature.json); the exponent 0.5 splits the s = 0.5 runs' range
         "breakable_grains": ({"peak_axial_stress": (-0.22, -0.52, -1.03, -1.06),
                               "youngs_modulus": (0.004, 0.034, 0.2, 0.22), "poisson_ratio": (-0.016, -0.3, -2.1, -5.0),
                               "strain_at_peak": (-0.24,) * 4, "volumetric_reversal_stress": (-0.49, -0.49, -0.33, -0.34),
                               "tensile_strength": (-0.051,) * 4, "K_Ic": (-0.26,) * 4,
-                              "crack_initiation_stress": (-0.12, -0.19, -0.21, -0.23)}, 0.5),
+                              "crack_initiation_stress": (-0.12, -0.19, -0.21, -0.23),
+                              "volumetric_strain_at_reversal": (-0.28, -0.43, -0.5, -0.53)}, 0.5),
         "loading_rate": ({"peak_axial_stress": (0.35, 0.4, 0.45, 0.42), "tensile_strength": (0.2,) * 4,
                           "K_Ic": (0.2,) * 4, "youngs_modulus": (0.05,) * 4}, 1.0),
     }
     SEED_COV = {"peak_axial_stress": 0.06, "youngs_modulus": 0.01, "poisson_ratio": 0.04, "strain_at_peak": 0.08,
                 "volumetric_reversal_stress": 0.08, "tensile_strength": 0.12, "K_Ic": 0.15, "K_IIc": 0.1,
-                "lifetime": 0.5, "crack_initiation_stress": 0.15}
+                "lifetime": 0.5, "crack_initiation_stress": 0.15, "volumetric_strain_at_reversal": 0.12}
 
     def __init__(self, knobs=None, seed_noise=True):
         self.knobs = tuple(knobs or KNOBS)

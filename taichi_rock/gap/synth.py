@@ -3,6 +3,9 @@ one effect switched on at a given strength, on a specimen realisation the diagno
 uses (seed 1000 + seed), plus lab-like noise (relative sd ``data.DEFAULT_COV`` per
 observable, drawn from a generator seeded by ``seed``; ``NOISE_STREAM``). The rows are written in the
 lab-table schema, so ``gap diagnose`` reads them like real data and is not told the effect.
+``--tests extended`` adds to the standard list's UCS and triaxial tests the observables each has
+that the other lacks (``EXTRA_OBSERVED``), on a noise stream of their own: the standard rows keep
+their values.
 """
 from __future__ import annotations
 
@@ -24,23 +27,36 @@ OBSERVED = {"ucs": ("peak_axial_stress", "youngs_modulus", "poisson_ratio", "str
                          "crack_initiation_stress"),
             "brazilian": ("tensile_strength",), "cstbd": ("K_Ic",), "creep-ucs": ("lifetime",),
             "creep-cstbd": ("lifetime",)}
-UNITS = {"lifetime": "s", "poisson_ratio": "dimensionless", "strain_at_peak": "dimensionless", "K_Ic": "Pa*m^0.5"}
+# ``ucs+`` / ``triaxial+``: the test with these too, so that both report the same six observables,
+# as a lab with axial and lateral strain gauges reports them: the volumetric reversal (crack damage
+# stress and the compaction there) and the strain at the peak; EXTENDED: the standard list so
+EXTRA_OBSERVED = {"ucs": ("volumetric_reversal_stress", "volumetric_strain_at_reversal"),
+                  "triaxial": ("strain_at_peak", "volumetric_strain_at_reversal")}
+EXTENDED = "ucs+,brazilian,cstbd:theta=0,triaxial+:s3=10/20/30MPa"
+UNITS = {"lifetime": "s", "poisson_ratio": "dimensionless", "strain_at_peak": "dimensionless", "K_Ic": "Pa*m^0.5",
+         "volumetric_strain_at_reversal": "dimensionless"}
 SCALE = {"mpa": 1e6, "gpa": 1e9, "kpa": 1e3, "pa": 1.0, "deg": 1.0, "": 1.0}
 # noise streams: observables added after the first twin tables draw their lab noise from a
 # stream of their own, so that the rows that were there before keep their values
-NOISE_STREAM = {"crack_initiation_stress": 1}
+NOISE_STREAM = {"crack_initiation_stress": 1, **{(t, o): 2 for t, obs in EXTRA_OBSERVED.items() for o in obs}}
 KEYS = {"s3": "s3_pa", "theta": "theta_deg", "lr": "load_ratio", "load_ratio": "load_ratio"}
 
 
 def parse_tests(spec: str) -> list:
-    """``ucs,cstbd:theta=0,triaxial:s3=10/20/30MPa`` -> condition rows (no values)."""
-    spec = STANDARD if spec.strip() == "standard" else spec
+    """``ucs,cstbd:theta=0,triaxial:s3=10/20/30MPa`` -> condition rows (no values); ``standard``
+    is ``STANDARD``, ``extended`` is ``EXTENDED``, and a test named with a trailing ``+`` has its
+    ``EXTRA_OBSERVED`` too."""
+    spec = {"standard": STANDARD, "extended": EXTENDED}.get(spec.strip(), spec)
     rows = []
     for item in [t.strip() for t in spec.split(",") if t.strip()]:
         test, _, cond = item.partition(":")
-        test = test.strip()
+        test, extra = test.strip().rstrip("+"), test.strip().endswith("+")
         if test not in OBSERVED:
-            raise ParameterError(f"--tests: test {test!r} unknown; valid: {', '.join(OBSERVED)} (or 'standard')")
+            raise ParameterError(f"--tests: test {test!r} unknown; valid: {', '.join(OBSERVED)} (or 'standard', "
+                                 "'extended')")
+        if extra and test not in EXTRA_OBSERVED:
+            raise ParameterError(f"--tests {item!r}: only {', '.join(t + '+' for t in EXTRA_OBSERVED)} have extra "
+                                 "observables")
         key, values = None, [None]
         if cond:
             m = re.fullmatch(r"\s*([a-z_0-9]+)\s*=\s*([-+0-9.eE/]+)\s*([A-Za-z]*)\s*", cond)
@@ -60,7 +76,7 @@ def parse_tests(spec: str) -> list:
         if test.startswith("creep") and key != "load_ratio":
             raise ParameterError(f"--tests {item!r}: creep tests need lr=..., e.g. creep-ucs:lr=0.8/0.85/0.9")
         for v in values:
-            for obs in OBSERVED[test]:
+            for obs in OBSERVED[test] + (EXTRA_OBSERVED[test] if extra else ()):
                 r = {c: None for c in COLUMNS}
                 r.update(test=test, observable=obs, censored=False, s3_pa=0.0 if test in ("ucs", "triaxial") else None)
                 if key:
@@ -68,6 +84,11 @@ def parse_tests(spec: str) -> list:
                 r["id"] = row_id(r)
                 rows.append(r)
     return rows
+
+
+def noise_stream(row) -> int:
+    """The lab noise stream of a row: its (test, observable)'s or its observable's, else 0."""
+    return NOISE_STREAM.get((row["test"], row["observable"]), NOISE_STREAM.get(row["observable"], 0))
 
 
 def specimen_seed(seed: int, j: int) -> int:
@@ -96,7 +117,7 @@ def synthesize(sim, rock: str, tests: str, effects: dict, seed: int, factors=Non
     for j, vals in enumerate(vals_all):
         for r in rows:
             cov = DEFAULT_COV.get(r["observable"], 0.1)
-            noise = float(np.exp(cov * streams[NOISE_STREAM.get(r["observable"], 0)].standard_normal()))
+            noise = float(np.exp(cov * streams[noise_stream(r)].standard_normal()))
             if not (np.isfinite(vals[r["id"]]) and vals[r["id"]] > 0):
                 continue
             v = vals[r["id"]] * noise
