@@ -16,7 +16,9 @@ def add_parser(sub):
     s = gs.add_parser("synth", help="synthetic lab data from the simulator with a hidden effect (twin experiments)")
     s.add_argument("--effect", required=True, help="NAME=STRENGTH (strength in [0, 1]) or 'none'")
     s.add_argument("--rock", default="kirchberg")
-    s.add_argument("--tests", default="standard", help="e.g. ucs,brazilian,cstbd:theta=0,triaxial:s3=10/20/30MPa")
+    s.add_argument("--tests", default="standard",
+                   help="e.g. ucs,brazilian,cstbd:theta=0,triaxial:s3=10/20/30MPa (that is 'standard'; 'extended' "
+                        "adds to ucs and triaxial the observables the other has: ucs+, triaxial+)")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--specimens", type=_positive_int("--specimens"), default=1,
                    help="specimens (realisations) per condition, one row each (default 1)")
@@ -64,6 +66,9 @@ def add_parser(sub):
     t.add_argument("--replicates", type=_positive_int("--replicates"), default=1,
                    help="synthetic labs (lab seeds) per effect trial, 1-10; lab k of trial NAME is NAME#k "
                         "(default %(default)s)")
+    t.add_argument("--tests", default="standard",
+                   help="the synthetic labs' tests, as for gap synth: standard (%(default)s) or extended (the UCS "
+                        "and triaxial tests with the same six observables each)")
     t.add_argument("--split", default="fixed", choices=twins_splits(),
                    help="fixed: each trial's listed withheld rows; shows-most: an effect trial withholds the regime "
                         "where its hidden effect shows most, chosen from the design runs before any lab value is "
@@ -332,10 +337,11 @@ def cmd_diagnose(args):
 
 
 def cmd_twins(args):
-    from . import twins
+    from . import synth, twins
+    synth.parse_tests(args.tests)  # validate before starting a cluster
     sim, close = make_simulator(args, "kirchberg")
     try:
-        twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
+        twins.run(sim, args.out, verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths), tests=args.tests,
                   lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
                   effect_seed_start=args.effect_seed_start, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
