@@ -56,6 +56,19 @@ def test_tests_spec_parsing():
             synth.parse_tests(bad)
 
 
+def test_extended_tests_give_the_ucs_and_triaxial_tests_the_same_observables_and_keep_the_standard_rows():
+    ext = synth.parse_tests("extended")
+    assert len(ext) == 30 and ext == synth.parse_tests("ucs+,brazilian,cstbd:theta=0,triaxial+:s3=10/20/30MPa")
+    per = {t: {r["observable"] for r in ext if r["test"] == t} for t in ("ucs", "triaxial")}
+    assert per["ucs"] == per["triaxial"] and len(per["ucs"]) == 7
+    with pytest.raises(ParameterError, match="brazilian"):
+        synth.parse_tests("brazilian+")
+    # the extra rows draw their lab noise from a stream of their own: every standard row keeps its value
+    std = {r["id"]: r["value"] for r in _rows({"open_microcracks": 0.5}, seed=6)[1]}
+    ext_rows = {r["id"]: r["value"] for r in _rows({"open_microcracks": 0.5}, seed=6, tests="extended")[1]}
+    assert len(std) == 22 and len(ext_rows) == 30 and all(ext_rows[i] == v for i, v in std.items())
+
+
 def test_synthetic_csv_round_trips_through_the_lab_table_loader(tmp_path):
     _, rows = _rows({"platen_friction": 1.0})
     p = tmp_path / "lab.csv"
@@ -655,6 +668,21 @@ def test_crack_initiation_stress_is_the_first_failure_of_the_loading_and_recompu
     assert sim._from_curves("ucs_old", "crack_initiation_stress_pa", {"options": {}}) == 30e6
     assert sim._from_curves("ucs_old", "peak_stress_pa", {}) is None
     assert sim._from_curves("missing", "crack_initiation_stress_pa", {}) is None
+
+
+def test_a_ucs_run_s_volumetric_reversal_is_recomputed_from_its_curves_as_the_triaxial_summary_has_it(tmp_path):
+    from taichi_rock.gap.simulators import DEMSimulator
+    stress = [0.0, 40e6, 80e6, 120e6, 150e6, 140e6]
+    vol = [0.0, 4e-4, 7e-4, 8e-4, 6e-4, 9e-4]  # compaction positive: dilatancy from the 4th sample; after the peak not read
+    sim = DEMSimulator("kirchberg", cache_dir=tmp_path)
+    run = tmp_path / "runs" / "ucs_vol"
+    run.mkdir(parents=True)
+    (run / "curves.csv").write_text("axial_stress_pa,volumetric_strain\n"
+                                    + "".join(f"{s!r},{v!r}\n" for s, v in zip(stress, vol)))
+    assert sim._from_curves("ucs_vol", "volumetric_reversal_stress_pa", {"options": {}}) == 120e6
+    assert sim._from_curves("ucs_vol", "volumetric_strain_at_reversal", {"options": {}}) == 8e-4
+    (run / "curves.csv").unlink()  # a finished run's value is read once
+    assert sim._from_curves("ucs_vol", "volumetric_reversal_stress_pa", {"options": {}}) == 120e6
 
 
 def test_noise_pool_per_test_separates_the_ucs_and_triaxial_realisation_sd():

@@ -68,7 +68,7 @@ def add_parser(sub):
                         "(default %(default)s)")
     t.add_argument("--tests", default="standard",
                    help="the synthetic labs' tests, as for gap synth: standard (%(default)s) or extended (the UCS "
-                        "and triaxial tests with the same six observables each)")
+                        "and triaxial tests with the same seven observables each)")
     t.add_argument("--split", default="fixed", choices=twins_splits(),
                    help="fixed: each trial's listed withheld rows; shows-most: an effect trial withholds the regime "
                         "where its hidden effect shows most, chosen from the design runs before any lab value is "
@@ -82,6 +82,11 @@ def add_parser(sub):
     w.add_argument("--pause", type=float, default=25.0, help="s between two runs' finish that starts a new batch")
     w.add_argument("--least", type=_positive_int("--least"), default=20, help="smallest batch replayed")
     w.set_defaults(func=cmd_wall)
+
+
+def noise_corr_choices():
+    from .diagnose import NOISE_CORR
+    return NOISE_CORR
 
 
 def twins_splits():
@@ -114,6 +119,9 @@ def _design_args(p):
     p.add_argument("--noise-pool", choices=("observable", "test"), default="observable",
                    help="pool the simulated realisation sd over the rows of one observable (default) or of one "
                         "observable within one test (UCS and triaxial apart)")
+    p.add_argument("--noise-corr", choices=noise_corr_choices(), default="none",
+                   help="none: the rows' z independent; within-run: the observables of one run (one test at one "
+                        "condition) correlated as the design's realisations are (default %(default)s)")
     p.add_argument("--sim-sd", choices=("pooled", "per-effect"), default="pooled",
                    help="one realisation sd for every model (pooled, default) or, for a model with an effect, "
                         "the spread of that effect's own design runs (per-effect)")
@@ -318,7 +326,7 @@ def cmd_diagnose(args):
                        verify_seeds=args.verify_seeds, strengths=_strengths(args.strengths),
                        iterations=args.iterations, lhs_points=args.lhs_points, effect_seeds=args.effect_seeds,
                        effect_seed_start=args.effect_seed_start, knob_bound=args.knob_bound,
-                       emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
+                       emulator_sd=args.emulator_sd, noise_pool=args.noise_pool, noise_corr=args.noise_corr,
                        sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
                        progress=lambda m: print(m, file=sys.stderr))
     finally:
@@ -346,7 +354,7 @@ def cmd_twins(args):
                   effect_seed_start=args.effect_seed_start, specimens=args.specimens,
                   knob_bound=args.knob_bound, emulator_sd=args.emulator_sd, noise_pool=args.noise_pool,
                   sim_sd=args.sim_sd, identify=args.identify, identify_draws=args.identify_draws,
-                  replicates=args.replicates, split=args.split,
+                  replicates=args.replicates, split=args.split, noise_corr=args.noise_corr,
                   only=[t.strip() for t in args.trials.split(",")] if args.trials else None,
                   command=" ".join(["taichi-rock", "gap", *sys.argv[2:]]) if sys.argv else "")
     finally:

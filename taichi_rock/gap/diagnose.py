@@ -62,7 +62,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy import optimize, stats
+from scipy import linalg, optimize, stats
 
 from ..params import ParameterError
 from . import effects as fx
@@ -201,7 +201,8 @@ class Plan:
                 **({"effect_seed_start": self.effect_seed_start} if self.effect_seed_start else {})}
 
 
-def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False, acts=None):
+def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False, acts=None,
+            corr=False):
     """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
 
     ``acts`` (groups x rows, bool; None: all True): whether group g's effect reaches row j at
@@ -219,7 +220,9 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     dof per row), pooled like the common one over the rows of one observable: the realisation
     spread of the model with that effect at that strength. With nu dof in all it is sum(r^2) /
     (nu - 2), the variance of a t with nu dof, so that a residual standardised by it has unit
-    variance (5 runs of one row: nu = 4, twice the plain estimate); nu <= 2: the common sd."""
+    variance (5 runs of one row: nu = 4, twice the plain estimate); nu <= 2: the common sd.
+    With ``corr`` the last element is also the correlation of the rows' residuals over the runs
+    (rows x rows; ``within_run``): how one realisation moves the observables it gives together."""
     Y, theta = np.asarray(Y, float), np.asarray(theta, float)
     n, k = theta.shape
     c = np.zeros(k) if centre is None else np.asarray(centre, float)
@@ -254,8 +257,9 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     d = {name: coef[1 + k + j] for j, name in enumerate(group_names)}
     out = coef[0], coef[1:1 + k].T, d, np.maximum(sd, SD_FLOOR), dof
     out = (*out, M) if cov else out
+    tail = (residual_correlation(R),) if corr else ()
     if not group_sd:
-        return out
+        return (*out, *tail)
     gsd = {}
     for j, name in enumerate(group_names):
         mine = G[:, j] > 0
@@ -268,7 +272,30 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
             if nu > 2:  # nu / (nu - 2): the variance of a t with nu dof, so that z has unit variance
                 s[sel] = math.sqrt(float(np.sum(ss[sel])) / (nu - 2))
         gsd[name] = np.where(np.isfinite(s) & acts[j], np.maximum(s, SD_FLOOR), sd)
-    return (*out, gsd)
+    return (*out, gsd, *tail)
+
+
+def residual_correlation(R) -> np.ndarray:
+    """Correlation of the columns of the residual matrix ``R`` (runs x rows; 0 where a run did not
+    measure a row) over the runs: sum r_i r_j / sqrt(sum r_i^2 sum r_j^2), 1 on the diagonal."""
+    R = np.asarray(R, float)
+    ss = np.sqrt(np.sum(np.square(R), axis=0))
+    ss = np.where(ss > 0, ss, 1.0)
+    C = (R.T @ R) / np.outer(ss, ss)
+    np.fill_diagonal(C, 1.0)
+    return C
+
+
+NOISE_CORR = ("none", "within-run")  # ``diagnose(noise_corr=...)``, the CLI's --noise-corr
+
+
+def within_run(C, rows) -> np.ndarray:
+    """``C`` kept where two rows come from one run (one test at one condition: its observables
+    share the specimen realisation), 0 across runs."""
+    from .data import condition_key
+    keys = [condition_key(r) for r in rows]
+    same = np.array([[a == b for b in keys] for a in keys], bool)
+    return np.where(same, C, 0.0)
 
 
 class Emulator:
@@ -284,8 +311,9 @@ class Emulator:
     trusted, as the fits' bounds already trust it."""
 
     def __init__(self, ids, ybar, sd_sim, J, deltas, strengths, cov=None, exact=None, group_sd=None,
-                 interpolate_var=False):
+                 interpolate_var=False, corr=None):
         self.ids, self.ybar, self.sd_sim, self.J = list(ids), ybar, sd_sim, J
+        self.corr = None if corr is None else np.asarray(corr, float)  # rows x rows: ``within_run`` or None
         self.interpolate_var = bool(interpolate_var)  # ``var``: between design strengths, see there
         self.group_sd = group_sd  # {(effect, strength): sd per row} or None: one sd for every model
         self.deltas, self.strengths = deltas, (0.0, *strengths)
@@ -444,6 +472,46 @@ class Fitter:
         self.cens = np.array([bool(r["censored"]) for r in rows])
         self.rows, self.sd_lab = rows, sd_lab
         self.sd, self.sd_run = combined_sd(rows, sd_lab, em.sd_sim[self.sel])
+        self.zcorr = None if em.corr is None else self._z_correlation()
+        self._chol = {}  # rows kept -> Cholesky factor of their z correlation
+
+    def _z_correlation(self):
+        """Correlation of the rows' z (``noise_corr`` "within-run"): the realisation part of each
+        z's variance (the simulated mean's sd_sim^2 / n and the emulator's variance, both from
+        realisations) correlated across the rows of one run as the design's residuals are
+        (``Emulator.corr``); the lab noise independent. Fixed at the preset's variances."""
+        n = np.array([specimens(r) for r in self.rows], float)
+        v = self.em.var(np.zeros(self.em.J.shape[1]))[self.sel] if self.emulator_sd else 0.0
+        a = np.sqrt(np.square(self.em.sd_sim[self.sel]) / n + v)
+        tot = np.sqrt(np.square(self.sd) + v)
+        d = a / tot
+        C = self.em.corr[np.ix_(self.sel, self.sel)] * np.outer(d, d)
+        np.fill_diagonal(C, 1.0)
+        return C
+
+    def whiten(self, z, keep=None):
+        """z decorrelated (L^-1 z, C = L L^T the z correlation of the rows kept); z itself without
+        ``noise_corr``. Sums of its squares are the chi^2 and deviance of correlated rows."""
+        if self.zcorr is None:
+            return z
+        k = tuple(range(len(self.sel))) if keep is None else tuple(np.flatnonzero(keep))
+        if k not in self._chol:
+            C = self.zcorr[np.ix_(k, k)]
+            self._chol[k] = np.linalg.cholesky(C + 1e-9 * np.eye(len(k)))
+        return linalg.solve_triangular(self._chol[k], z, lower=True)
+
+    def chi2(self, theta, effect=None, s=0.0, keep=None):
+        """Sum of the squared (decorrelated) z."""
+        return float(np.sum(np.square(self.whiten(self.z(theta, effect, s, keep), keep))))
+
+    def noise(self, rng, sd):
+        """One draw of data noise (ln units) with per-row ``sd`` and the rows' z correlation."""
+        e = rng.standard_normal(len(sd))
+        return sd * (e if self.zcorr is None else self.whiten_inverse(e))
+
+    def whiten_inverse(self, e):
+        self.whiten(np.zeros(len(self.sel)))  # the factor of all rows
+        return self._chol[tuple(range(len(self.sel)))] @ e
 
     def sd_data(self, effect=None, s=0.0):
         """The data's sd per row against the model (effect, s): ``self.sd`` unless the emulator
@@ -469,7 +537,7 @@ class Fitter:
         return lv if keep is None else lv[keep]
 
     def _residuals(self, theta, effect, s, keep=None):
-        z = self.z(theta, effect, s, keep)
+        z = self.whiten(self.z(theta, effect, s, keep), keep)
         if not self.emulator_sd and self.em.group_sd is None:
             return z
         return np.concatenate([z, np.sqrt(np.maximum(self._log_var(theta, effect, s, keep), 0.0))])
@@ -508,7 +576,7 @@ class Fitter:
                 theta, s = res.x[:nk], float(res.x[nk])
             dev = self.deviance(theta, effect, s, keep)
             if best is None or dev < best[3] - 1e-12:
-                best = (theta, s, float(np.sum(np.square(self.z(theta, effect, s, keep)))), dev)
+                best = (theta, s, self.chi2(theta, effect, s, keep), dev)
         return best
 
     def loo(self, effect=None):
@@ -532,7 +600,7 @@ LINEAR_KNOBS = {"creep_rate"}
 def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, half_width=HALF_WIDTH, noise_seeds=3,
              strengths=(0.5, 1.0), verify_seeds=2, alpha=0.05, iterations=0, lhs_points=None, effect_seeds=3,
              effect_seed_start=0, truth=None, knob_bound="design", emulator_sd="include", noise_pool="observable",
-             sim_sd="pooled", identify=False, identify_draws=0, progress=print):
+             sim_sd="pooled", identify=False, identify_draws=0, noise_corr="none", progress=print):
     """Run the whole diagnosis; returns the result dict (``diagnosis.json``).
 
     ``truth`` (twin experiments only: the diagnosis itself never sees it): ``(effect, strength)``
@@ -552,6 +620,13 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     "interpolated" the same with that variance interpolated linearly in s between the design
     strengths (``Emulator.var``: no dip between them for the fits to be drawn to); "ignore"
     standardises by the data's sd alone (the behaviour up to session 16).
+
+    ``noise_corr``: "none" (default) takes the rows' z as independent; "within-run" correlates
+    the realisation part of the z of the observables one run gives (the peak, E, Poisson's ratio,
+    ... of one test at one condition: one specimen realisation moves them together; measured on
+    the coarse Kirchberg design, e.g. peak and strain at peak 0.9, E and Poisson's ratio -0.8 to
+    -0.95) as the design's residuals are, and the fits, deviances, chi^2 and the identifiability's
+    noisy copies use the decorrelated z (``Fitter.whiten``); the gaps stay RMS z.
 
     ``noise_pool``: the realisation sd of the regression is pooled over the rows of one
     observable ("observable", default) or of one observable within one test ("test": the UCS
@@ -581,6 +656,8 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
         raise ParameterError(f"--noise-pool {noise_pool!r}: valid: observable, test")
     if sim_sd not in ("pooled", "per-effect"):
         raise ParameterError(f"--sim-sd {sim_sd!r}: valid: pooled, per-effect")
+    if noise_corr not in NOISE_CORR:
+        raise ParameterError(f"--noise-corr {noise_corr!r}: valid: {', '.join(NOISE_CORR)}")
     if not (isinstance(identify_draws, int) and 0 <= identify_draws <= 10000):
         raise ParameterError(f"--identify-draws {identify_draws}: valid range 0-10000 (noisy copies in the "
                              "Monte Carlo of the ranking; each refits every candidate)")
@@ -606,7 +683,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                           getattr(sim, "base_dict", None), cal_rows, withheld.conditions, knobs,
                           {k: v for k, v in plan.as_dict().items() if k not in ("iterations", "verify_seeds", "runs",
                                                                                 "fits_budget")},
-                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd, fits_code()])
+                          half_width, knob_bound, emulator_sd, noise_pool, sim_sd, noise_corr, fits_code()])
     known = wall.recall(cache, memo) if cache is not None else {}
     # an earlier diagnosis whose Gauss-Newton stopped early ran fewer cubes than it was allowed
     n_iter = plan.iterations if known.get("stopped") is None else min(plan.iterations, known["stopped"])
@@ -643,11 +720,12 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
     gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
     acts = effect_reach(sim, [e for e, _ in groups], all_rows)
-    ybar, J, d, sd_sim, reg_dof, cov, gsd = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True,
-                                                    acts=acts)
+    ybar, J, d, sd_sim, reg_dof, cov, gsd, C = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True,
+                                                       acts=acts, corr=True)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs],
-                  group_sd=gsd if sim_sd == "per-effect" else None, interpolate_var=emulator_sd == "interpolated")
+                  group_sd=gsd if sim_sd == "per-effect" else None, interpolate_var=emulator_sd == "interpolated",
+                  corr=within_run(C, all_rows) if noise_corr == "within-run" else None)
     sd_lab_cal = np.array([sigma_ln(r) for r in cal_rows])
     trust = (np.array([np.inf if k in LINEAR_KNOBS else TRUST_SCALE * half_width * KNOB_SPAN.get(k, 1.0)
                        for k in knobs]) if knob_bound == "design" else None)
@@ -671,7 +749,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     z_base = fit.z(th_b)
     dof = max(n - kb, 1)
     p_base = float(stats.chi2.sf(chi2_b, dof))
-    preset_p = float(stats.chi2.sf(float(np.sum(z_preset ** 2)), n))
+    preset_p = float(stats.chi2.sf(fit.chi2(np.zeros(kb)), n))
     kind = ("none" if preset_p >= alpha else "parametric") if p_base >= alpha else "structural"
     # candidates
     cand = []
@@ -803,6 +881,7 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
                      "factors": _factors(knobs, th_b), "preset_p_value": preset_p,
                      "knobs_at_bound": [k for k, b in zip(knobs, fit.at_bound(th_b)) if b]},
         "knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd,
+        "noise_corr": noise_corr,
         "gap_before": gap_before, "gap_after": gap_after, "withheld_shrinkage": shrink,
         "noise_floor": {"rms_z": 1.0, "relative_rms": rel_noise,
                         "sim_sd_ln": dict(zip(ids, map(float, sd_sim))),

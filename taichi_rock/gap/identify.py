@@ -28,7 +28,9 @@ every candidate refitted, the share of draws in which the truth's effect has the
 deviance (candidates tied within ``TIE``, e.g. several fitted at strength 0 and so all the
 baseline, share the draw). It is the ranking a diagnosis would achieve if the emulator were
 the world: the attainable rate that the measured one should be compared with. The emulator's error is drawn
-independently per row (in the regression it is shared through the coefficients), and the
+independently per row (in the regression it is shared through the coefficients), or, with the
+diagnosis's ``noise_corr`` "within-run", correlated across the rows of one run as the fits take
+it (``Fitter.noise``), and the
 other candidates' emulated changes are taken as exact: an estimate, not a bound.
 """
 from __future__ import annotations
@@ -98,7 +100,7 @@ def rank_first_probability(fit, candidates, effect, s, draws, seed=0, theta=None
     sd = fit.sd_total(th, effect, s)
     tops, own = {}, []
     for _ in range(draws):
-        f = _with_lab(fit, y0 + sd * rng.standard_normal(len(y0)))
+        f = _with_lab(fit, y0 + fit.noise(rng, sd))
         fits = {c: f.fit(c) for c in candidates}
         dev = {c: r[3] for c, r in fits.items()}
         if effect in fits:

@@ -80,7 +80,7 @@ def design_plan(strengths=(0.5, 1.0), lhs_points=None, effect_seeds=3, effect_se
 def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests="standard", strengths=(0.5, 1.0),
         lhs_points=None, effect_seeds=3, effect_seed_start=0, specimens=SPECIMENS, knob_bound="design",
         emulator_sd="include", noise_pool="observable", sim_sd="pooled", identify=False, identify_draws=0, replicates=1,
-        split="fixed", progress=print) -> list:
+        split="fixed", noise_corr="none", progress=print) -> list:
     """Every trial (``only``: those named), the table at ``out`` and ``trials.json`` beside it.
     ``split``: "fixed" withholds each trial's ``TRIALS`` selector; "shows-most" withholds, for an
     effect trial, the regime where its hidden effect at its strength shows most before any lab
@@ -105,6 +105,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
     results = []
     folder = pathlib.Path(out).with_suffix("")
     opts = {"knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd}
+    if noise_corr != "none":  # only where set, so that the tables before it keep their resume keys' settings
+        opts["noise_corr"] = noise_corr
     design = {"strengths": strengths, "lhs_points": lhs_points, "effect_seeds": effect_seeds,
               "effect_seed_start": effect_seed_start}
     regimes = {}  # (effect, strength) -> {regime: noise-free gap before}, computed once per run
@@ -178,7 +180,7 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                  f"{'-' if g1 is None else f'{g1:.2f}'}")
     atomic_write_text(pathlib.Path(out), table(results, type(sim).__name__, command, time.time() - t0, strengths,
                                                plan.as_dict(), specimens, emulator_sd, cond_rows, noise_pool, sim_sd,
-                                               split))
+                                               split, noise_corr))
     atomic_write_text(folder / "trials.json", json.dumps(results, indent=1))
     return results
 
@@ -312,7 +314,7 @@ def _strength_lines(s) -> list:
 
 
 def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, specimens=1, emulator_sd=None,
-          rows=None, noise_pool="observable", sim_sd="pooled", split="fixed") -> str:
+          rows=None, noise_pool="observable", sim_sd="pooled", split="fixed", noise_corr="none") -> str:
     s = summary(results)
     rows = synth.parse_tests("standard") if rows is None else rows
     per_test = {}  # test -> its observables, in order (dict keys as an ordered set)
@@ -359,7 +361,9 @@ def table(results, simulator, command, wall, strengths=(0.5, 1.0), plan=None, sp
          + ("" if noise_pool == "observable" else "; the realisation sd pooled per observable within each test "
             "(`--noise-pool test`)")
          + ("" if sim_sd == "pooled" else "; a model with an effect judged against the realisation sd of that "
-            "effect's own design runs (`--sim-sd per-effect`)"),
+            "effect's own design runs (`--sim-sd per-effect`)")
+         + ("" if noise_corr == "none" else "; the z of the observables of one run correlated as the design's "
+            "realisations are, in every fit, deviance and noisy copy (`--noise-corr within-run`)"),
          "",
          "| trial | withheld | verdict | ranked first | rank of hidden | Delta AIC (top) | gap cal. | gap withheld "
          "before | after (chosen) | after (right effect) | shrinkage (right effect) | truth: gap cal. / withheld | "
