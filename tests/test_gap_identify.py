@@ -200,3 +200,43 @@ def test_the_report_opens_with_the_diagnosis_in_short():
     assert "goes from 2.21 to 0.84 with it (emulated)" in text
     res["identifiability"] = {}
     assert "What these rows can tell" not in "\n".join(report.in_short(res))
+
+
+def test_within_run_noise_correlation_decorrelates_the_z_of_one_run_and_only_those():
+    """``--noise-corr within-run``: exact answers on two runs of two rows each."""
+    R = np.array([[1.0, 2.0, 1.0], [2.0, 4.0, -2.0]])  # runs x rows
+    C = diagnose.residual_correlation(R)
+    assert C[0, 1] == pytest.approx(1.0) and C[0, 2] == pytest.approx(-0.6) and np.allclose(np.diag(C), 1.0)
+    rows = [{"test": "ucs", "s3_pa": 0.0, "load_ratio": None, "theta_deg": None},
+            {"test": "ucs", "s3_pa": 0.0, "load_ratio": None, "theta_deg": None},
+            {"test": "triaxial", "s3_pa": 10e6, "load_ratio": None, "theta_deg": None}]
+    assert diagnose.within_run(C, rows)[0, 2] == 0.0 and diagnose.within_run(C, rows)[0, 1] == pytest.approx(1.0)
+    ids = ["a", "b", "c", "d"]
+    rho = np.array([[1, 0.8, 0, 0], [0.8, 1, 0, 0], [0, 0, 1, -0.5], [0, 0, -0.5, 1.0]])
+    em = diagnose.Emulator(ids, np.zeros(4), np.full(4, SD_SIM), np.full((4, 1), 1.0), {}, (1.0,), corr=rho)
+    lab = [{"id": i, "value": math.exp(v), "censored": False, "observable": "peak_axial_stress"}
+           for i, v in zip(ids, (0.1, -0.05, 0.2, 0.02))]
+    # no lab scatter: the z correlation is the realisations' own
+    fit = diagnose.Fitter(em, lab, np.zeros(4), ["stiffness"], emulator_sd=False)
+    assert np.allclose(fit.zcorr, rho)
+    z = fit.z(np.zeros(1))
+    assert fit.chi2(np.zeros(1)) == pytest.approx(float(z @ np.linalg.solve(rho, z)), rel=1e-6)
+    # lab scatter as large as the realisations': half of each z's variance is correlated
+    fit = diagnose.Fitter(em, lab, np.full(4, SD_SIM), ["stiffness"], emulator_sd=False)
+    assert np.allclose(fit.zcorr, 0.5 * rho + 0.5 * np.eye(4))
+    draws = np.array([fit.noise(np.random.default_rng(k), np.full(4, 2.0)) for k in range(4000)])
+    assert np.corrcoef(draws.T)[0, 1] == pytest.approx(0.4, abs=0.04) and np.std(draws) == pytest.approx(2.0, rel=0.05)
+    # without it nothing changes: z as it is
+    em.corr = None
+    fit = diagnose.Fitter(em, lab, np.zeros(4), ["stiffness"], emulator_sd=False)
+    assert fit.zcorr is None and fit.chi2(np.zeros(1)) == pytest.approx(float(np.sum(fit.z(np.zeros(1)) ** 2)))
+
+
+def test_an_unknown_noise_correlation_is_refused_naming_the_option():
+    from taichi_rock.gap import data, synth
+    from taichi_rock.gap.simulators import AnalyticSimulator
+    from taichi_rock.params import ParameterError
+    rows = synth.synthesize(AnalyticSimulator(), "kirchberg", "standard", {}, 1)
+    cal, held = data.split(rows, "test=ucs")
+    with pytest.raises(ParameterError, match="--noise-corr 'per-row'"):
+        diagnose.diagnose(AnalyticSimulator(), cal, held, noise_corr="per-row", progress=lambda m: None)
