@@ -35,7 +35,7 @@ OBSERVABLES = {
     ("triaxial", "poisson_ratio"): "poisson_ratio",
     ("triaxial", "volumetric_reversal_stress"): "volumetric_reversal_stress_pa",
     ("triaxial", "crack_initiation_stress"): "crack_initiation_stress_pa",
-    # the extended set (``synth.EXTENDED``): ucs and triaxial report the same six observables
+    # the extended set (``synth.EXTENDED``): ucs and triaxial report the same seven observables
     ("ucs", "volumetric_reversal_stress"): "volumetric_reversal_stress_pa",
     ("ucs", "volumetric_strain_at_reversal"): "volumetric_strain_at_reversal",
     ("triaxial", "strain_at_peak"): "axial_strain_at_peak",

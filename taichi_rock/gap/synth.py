@@ -27,7 +27,7 @@ OBSERVED = {"ucs": ("peak_axial_stress", "youngs_modulus", "poisson_ratio", "str
                          "crack_initiation_stress"),
             "brazilian": ("tensile_strength",), "cstbd": ("K_Ic",), "creep-ucs": ("lifetime",),
             "creep-cstbd": ("lifetime",)}
-# ``ucs+`` / ``triaxial+``: the test with these too, so that both report the same six observables,
+# ``ucs+`` / ``triaxial+``: the test with these too, so that both report the same seven observables,
 # as a lab with axial and lateral strain gauges reports them: the volumetric reversal (crack damage
 # stress and the compaction there) and the strain at the peak; EXTENDED: the standard list so
 EXTRA_OBSERVED = {"ucs": ("volumetric_reversal_stress", "volumetric_strain_at_reversal"),
