@@ -467,6 +467,10 @@ add(C, "`gap synth --tests triaxial` (no confining pressures)",
     lambda t: cli("gap", "synth", "--simulator", "analytic", "--effect", "none", "--tests", "triaxial", "--out",
                   pathlib.Path(t) / "lab.csv"),
     r"error: --tests 'triaxial': triaxial needs s3=\.\.\., e\.g\. triaxial:s3=10/20/30MPa")
+add(C, "`gap synth --tests brazilian+` (a test without extra observables)",
+    lambda t: cli("gap", "synth", "--simulator", "analytic", "--effect", "none", "--tests", "brazilian+", "--out",
+                  pathlib.Path(t) / "lab.csv"),
+    r"error: --tests 'brazilian\+': only ucs\+, triaxial\+ have extra observables")
 add(C, "`gap diagnose --lab missing.csv`",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", pathlib.Path(t) / "missing.csv",
                   "--withhold", "test=ucs", "--out", out(t)),
@@ -487,6 +491,10 @@ add(C, "`gap diagnose --emulator-sd some` (argparse)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--emulator-sd", "some", "--out", out(t)),
     r"error: argument --emulator-sd: invalid choice: 'some' \(choose from '?include'?, '?interpolated'?, '?ignore'?\)")
+add(C, "`gap diagnose --noise-corr per-row` (argparse)",
+    lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
+                  "--withhold", "test=ucs", "--noise-corr", "per-row", "--out", out(t)),
+    r"error: argument --noise-corr: invalid choice: 'per-row' \(choose from '?none'?, '?within-run'?\)")
 add(C, "`gap diagnose --effect-seeds 5 --effect-seed-start 96` (would reach the hypercube's seeds)",
     lambda t: cli("gap", "diagnose", "--simulator", "analytic", "--lab", "thesis", "--rock", "kirchberg",
                   "--withhold", "test=ucs", "--effect-seeds", "5", "--effect-seed-start", "96", "--out", out(t)),
