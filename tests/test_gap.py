@@ -673,7 +673,8 @@ def test_crack_initiation_stress_is_the_first_failure_of_the_loading_and_recompu
 def test_a_ucs_run_s_volumetric_reversal_is_recomputed_from_its_curves_as_the_triaxial_summary_has_it(tmp_path):
     from taichi_rock.gap.simulators import DEMSimulator
     stress = [0.0, 40e6, 80e6, 120e6, 150e6, 140e6]
-    vol = [0.0, 4e-4, 7e-4, 8e-4, 6e-4, 9e-4]  # compaction positive: dilatancy from the 4th sample; after the peak not read
+    # compaction positive: dilatancy from the 4th sample; the value after the peak is not read
+    vol = [0.0, 4e-4, 7e-4, 8e-4, 6e-4, 9e-4]
     sim = DEMSimulator("kirchberg", cache_dir=tmp_path)
     run = tmp_path / "runs" / "ucs_vol"
     run.mkdir(parents=True)
