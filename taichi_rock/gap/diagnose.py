@@ -494,11 +494,14 @@ class Fitter:
         ``noise_corr``. Sums of its squares are the chi^2 and deviance of correlated rows."""
         if self.zcorr is None:
             return z
+        return linalg.solve_triangular(self._factor(keep), z, lower=True)
+
+    def _factor(self, keep=None):
+        """Cholesky factor L of the z correlation of the rows kept (all: None), computed once."""
         k = tuple(range(len(self.sel))) if keep is None else tuple(np.flatnonzero(keep))
         if k not in self._chol:
-            C = self.zcorr[np.ix_(k, k)]
-            self._chol[k] = np.linalg.cholesky(C + 1e-9 * np.eye(len(k)))
-        return linalg.solve_triangular(self._chol[k], z, lower=True)
+            self._chol[k] = np.linalg.cholesky(self.zcorr[np.ix_(k, k)] + 1e-9 * np.eye(len(k)))
+        return self._chol[k]
 
     def chi2(self, theta, effect=None, s=0.0, keep=None):
         """Sum of the squared (decorrelated) z."""
@@ -507,11 +510,7 @@ class Fitter:
     def noise(self, rng, sd):
         """One draw of data noise (ln units) with per-row ``sd`` and the rows' z correlation."""
         e = rng.standard_normal(len(sd))
-        return sd * (e if self.zcorr is None else self.whiten_inverse(e))
-
-    def whiten_inverse(self, e):
-        self.whiten(np.zeros(len(self.sel)))  # the factor of all rows
-        return self._chol[tuple(range(len(self.sel)))] @ e
+        return sd * (e if self.zcorr is None else self._factor() @ e)
 
     def sd_data(self, effect=None, s=0.0):
         """The data's sd per row against the model (effect, s): ``self.sd`` unless the emulator

@@ -104,9 +104,8 @@ def run(sim, out, verify_seeds=0, only=None, command="", rock="kirchberg", tests
                 cond_rows, allow_failed=True)
     results = []
     folder = pathlib.Path(out).with_suffix("")
-    opts = {"knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd}
-    if noise_corr != "none":  # only where set, so that the tables before it keep their resume keys' settings
-        opts["noise_corr"] = noise_corr
+    opts = {"knob_bound": knob_bound, "emulator_sd": emulator_sd, "noise_pool": noise_pool, "sim_sd": sim_sd,
+            "noise_corr": noise_corr}
     design = {"strengths": strengths, "lhs_points": lhs_points, "effect_seeds": effect_seeds,
               "effect_seed_start": effect_seed_start}
     regimes = {}  # (effect, strength) -> {regime: noise-free gap before}, computed once per run
