@@ -393,6 +393,33 @@ def test_an_effect_that_cannot_reach_a_row_changes_it_by_exactly_zero_and_its_ru
     assert em.var(np.zeros(0), "fx", 1.0)[1] == pytest.approx(em.var(np.zeros(0))[1], abs=1e-15)
 
 
+def test_a_run_the_design_repeats_on_a_row_counts_once_there():
+    """``repeated_runs``: an effect that cannot reach a row runs the baseline there, so its run at
+    seed r (at every design strength) is the baseline's noise seed r again; ``regress(keep=...)``
+    then fits exactly what the runs without the repeats give (intercept, its variance, the sd)."""
+    from taichi_rock.gap.simulators import point
+    pts = [point(seed=s) for s in range(3)] + [point(effects={"fx": st}, seed=s) for st in (0.5, 1.0)
+                                               for s in range(4)]
+    groups = [-1] * 3 + [0] * 4 + [1] * 4
+    acts = np.array([[True, False], [True, False]])  # both strengths reach row 0 only
+    rep = diagnose.repeated_runs(pts, groups, acts)
+    assert not rep[:, 0].any()  # on row 0 every run is its own
+    # row 1: seeds 0-2 repeat the noise seeds at both strengths, seed 3 at strength 1 repeats strength 0.5's
+    assert [i for i in range(11) if rep[i, 1]] == [3, 4, 5, 7, 8, 9, 10]
+    knob = [point(factors={"k": 1.1}, seed=100), point(factors={"k": 1.1}, seed=101), point(factors={"k": 1.1}, seed=100)]
+    assert diagnose.repeated_runs(knob, [-1] * 3, np.zeros((0, 1), bool))[:, 0].tolist() == [False, False, True]
+    rng = np.random.default_rng(2)
+    y = rng.normal(size=4)  # the baseline at seeds 0-3 on row 1: what every run there measures
+    Y = np.column_stack([rng.normal(size=11), np.concatenate([y[:3], y, y])])
+    names = [("fx", 0.5), ("fx", 1.0)]
+    a, _, d, sd, _, cov = diagnose.regress(Y, np.zeros((11, 0)), groups, names, ["p", "q"], cov=True, acts=acts,
+                                           keep=~rep)
+    assert a[1] == pytest.approx(y.mean(), abs=1e-14) and cov[1][0, 0] == pytest.approx(1 / 4)
+    assert sd[1] == pytest.approx(max(y.std(ddof=1), diagnose.SD_FLOOR))
+    a_all, _, _, _, _, cov_all = diagnose.regress(Y, np.zeros((11, 0)), groups, names, ["p", "q"], cov=True, acts=acts)
+    assert cov_all[1][0, 0] == pytest.approx(1 / 11)  # counted as 11 realisations: the variance 2.75 x too small
+
+
 def test_a_creep_law_factor_ties_the_baseline_on_short_term_rows():
     """The environment effect (a factor on the crack velocity) cannot change a UCS, Brazilian,
     K_Ic or triaxial row: fitted on them it is the baseline plus one parameter, Delta AIC +2,
@@ -407,10 +434,11 @@ def test_a_creep_law_factor_ties_the_baseline_on_short_term_rows():
 def test_a_failed_design_run_drops_out_of_the_regression_only_where_it_did_not_measure():
     class OneLost(AnalyticSimulator):
         def value(self, point, r):
-            if point["seed"] == Plan_seed and r["observable"] == "youngs_modulus":  # rows of the fewest dof
+            if point["seed"] == Plan_seed and r["observable"] == "tensile_strength":  # the row of the fewest dof
                 return float("nan")
             return super().value(point, r)
-    Plan_seed = diagnose.Plan.lhs_seed(0, 3)
+    Plan_seed = diagnose.Plan.lhs_seed(0, 3)  # (the Brazilian row: platen friction and the environment factor
+    # cannot reach it, so their runs there repeat the baseline's and count once)
     sim, rows = _rows({"platen_friction": 1.0}, seed=3)
     cal, held = data.split(rows, "test=triaxial,s3>=20MPa")
     full = diagnose.diagnose(sim, cal, held, verify_seeds=0, progress=lambda m: None)

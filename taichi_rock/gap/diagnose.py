@@ -202,7 +202,7 @@ class Plan:
 
 
 def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, group_sd=False, acts=None,
-            corr=False):
+            corr=False, keep=None):
     """Least squares per row: ln y = a + J (theta - centre) + sum_g d_g [run in group g].
 
     ``acts`` (groups x rows, bool; None: all True): whether group g's effect reaches row j at
@@ -210,6 +210,10 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     creep-law factor on a UCS row; the simulator then runs it as the baseline), d_g is zero
     by construction, not a coefficient to estimate: the group's runs count as baseline runs of
     that row, d_g = 0 exactly, with no variance, and its own sd is the common one.
+
+    ``keep`` (runs x rows, bool; None: all True): the runs that count on each row; a run left
+    out there (``repeated_runs``: the same simulator run as an earlier one on that row) drops
+    out of the row like a failed run, so that one run is not counted as two realisations.
 
     ``Y`` (runs x rows) ln values, ``theta`` (runs x knobs), ``groups`` the group index of
     each run (-1: baseline). Returns a, J (rows x knobs), {name: d (rows)} and the residual sd
@@ -233,6 +237,8 @@ def regress(Y, theta, groups, group_names, observables, centre=None, cov=False, 
     X = np.column_stack([np.ones(n), theta - c, G])
     acts = np.ones((len(group_names), Y.shape[1]), bool) if acts is None else np.asarray(acts, bool)
     ok = np.isfinite(Y)  # a failed design run (NaN) drops out of the rows it did not measure
+    if keep is not None:
+        ok &= np.asarray(keep, bool)
     coef = np.zeros((X.shape[1], Y.shape[1]))
     var = np.zeros(Y.shape[1])
     M = np.zeros((Y.shape[1], X.shape[1], X.shape[1]))
@@ -423,6 +429,28 @@ def effect_reach(sim, effects, rows) -> np.ndarray:
     if acts_on is None:
         return np.ones((len(effects), len(rows)), bool)
     return np.array([[bool(acts_on(e, r)) for r in rows] for e in effects], bool).reshape(len(effects), len(rows))
+
+
+def repeated_runs(points, groups, acts) -> np.ndarray:
+    """(runs x rows) bool: True where a design run is, on that row, the same simulator run as an
+    earlier one. ``points`` the design's simulator points, ``groups`` each run's group index (-1:
+    baseline), ``acts`` (groups x rows) whether the group's effect reaches the row. Where it does
+    not, the simulator runs the baseline (``DEMSimulator.acts_on``: the same run folder), so the
+    runs of an effect that cannot reach a row at seed r, at every design strength, and the
+    baseline's noise seed r are one run there (coarse Kirchberg design, seeds 0-19: 23 repeats of
+    347 runs on a UCS or triaxial row, the environment factor's; 63 on the Brazilian and CSTBD
+    rows, platen friction's too). Until session 45 the regression counted each as a realisation
+    of its own, which overstated how well it knew the baseline's intercept."""
+    acts = np.asarray(acts, bool)
+    out = np.zeros((len(points), acts.shape[1]), bool)
+    seen = [set() for _ in range(acts.shape[1])]
+    for i, (p, g) in enumerate(zip(points, groups)):
+        base = (tuple(sorted((k, float(v)) for k, v in p["factors"].items() if float(v) != 1.0)), int(p["seed"]))
+        for j in range(acts.shape[1]):
+            key = (*base, g if g >= 0 and acts[g, j] else -1)
+            out[i, j] = key in seen[j]
+            seen[j].add(key)
+    return out
 
 
 SD_FLOOR = 0.005  # 0.5 %: below this the seed spread of a few seeds is not resolved
@@ -719,8 +747,9 @@ def diagnose(sim, cal_rows, withheld, budget=None, candidates=None, knobs=None, 
     theta = np.array([np.log([p["factors"].get(k, 1.0) for k in knobs]) for _, _, p in pts]).reshape(len(pts), -1)
     gidx = [groups.index(what) if kind == "effect" else -1 for kind, what, _ in pts]
     acts = effect_reach(sim, [e for e, _ in groups], all_rows)
+    repeats = repeated_runs([p for _, _, p in pts], gidx, acts)
     ybar, J, d, sd_sim, reg_dof, cov, gsd, C = regress(Y, theta, gidx, groups, obs_names, cov=True, group_sd=True,
-                                                       acts=acts, corr=True)
+                                                       acts=acts, corr=True, keep=~repeats)
     deltas = {e: [d[(e, s)] for s in plan.strengths] for e in candidates}
     em = Emulator(ids, ybar, sd_sim, J, deltas, plan.strengths, cov=cov, exact=[k in LINEAR_KNOBS for k in knobs],
                   group_sd=gsd if sim_sd == "per-effect" else None, interpolate_var=emulator_sd == "interpolated",
