@@ -25,7 +25,10 @@ for a censored lab row (a run-out, a lower bound) z_i = min(z_i, 0)):
   D_e on that row is zero by construction, not estimated: its runs count as baseline runs of
   that row (``regress(acts=...)``). Until session 39 it was estimated, as the difference
   between the effect's realisations and the baseline's, so such an effect fitted the
-  realisation noise of the rows it cannot change like a free offset.
+  realisation noise of the rows it cannot change like a free offset. Such a run is the same
+  run as the baseline's noise seed of its seed, and as its other design strength's: it counts
+  once on that row (``repeated_runs``; until session 45 every copy counted as a realisation of
+  its own, and the baseline's intercept looked 1.5-2.4 x better known than it was).
 * **Fits** by ``scipy.optimize.least_squares`` (bounded: theta within the emulator's design
   hypercube around its centre, ``knob_bound="design"``, or |theta| <= 2.5 with ``"wide"``;
   s in [0, 1]), several starts in s. Gap = RMS of z. A perfect model with the stated noise has E[z^2] = 1:
