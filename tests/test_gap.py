@@ -406,7 +406,7 @@ def test_a_run_the_design_repeats_on_a_row_counts_once_there():
     assert not rep[:, 0].any()  # on row 0 every run is its own
     # row 1: seeds 0-2 repeat the noise seeds at both strengths, seed 3 at strength 1 repeats strength 0.5's
     assert [i for i in range(11) if rep[i, 1]] == [3, 4, 5, 7, 8, 9, 10]
-    knob = [point(factors={"k": 1.1}, seed=100), point(factors={"k": 1.1}, seed=101), point(factors={"k": 1.1}, seed=100)]
+    knob = [point(factors={"k": 1.1}, seed=s) for s in (100, 101, 100)]
     assert diagnose.repeated_runs(knob, [-1] * 3, np.zeros((0, 1), bool))[:, 0].tolist() == [False, False, True]
     rng = np.random.default_rng(2)
     y = rng.normal(size=4)  # the baseline at seeds 0-3 on row 1: what every run there measures
