@@ -42,8 +42,25 @@ def test_shows_most_takes_the_largest_gap_skips_regimes_without_enough_rows_and_
     assert regime.shows_most({"a": 1.0, "b": None, "c": 2.5, "d": 2.0}) == "c"
     assert regime.shows_most({"a": 2.0, "b": 2.0}) == "a"
     assert regime.ATTAINABLE_G == pytest.approx(math.sqrt(1 / 0.09 - 1))  # sqrt(g^2 + 1) = 1 / 0.3
+    # the committed DEM table's breakable grains at 1: 3.68 withheld, 3.66 next (a near tie); 3.04 and 2.12 not
+    assert regime.runner_up_share({"a": 3.68, "b": None, "c": 3.66, "d": 2.5}) == pytest.approx(3.66 / 3.68)
+    tie = regime.runner_up_share({"a": 2.51, "b": 2.56})
+    assert regime.runner_up_share({"a": 3.04, "b": 2.12}) < regime.NEAR_TIE <= tie
+    assert regime.runner_up_share({"a": 2.0, "b": None}) is None
+    assert regime.runner_up_share({"a": 0.0, "b": 0.0}) is None
     with pytest.raises(ValueError):
         regime.shows_most({"a": None})
+
+
+def test_the_table_header_marks_a_split_whose_runner_up_regime_is_a_near_tie():
+    tied = {"hidden": "breakable_grains", "strength": 1.0, "withheld": regime.HIGH_S3,
+            "regime_gaps": {"test=brazilian": 3.66, regime.HIGH_S3: 3.68}}
+    clear = {"hidden": "platen_friction", "strength": 1.0, "withheld": "test=ucs",
+             "regime_gaps": {"test=ucs": 3.62, regime.HIGH_S3: 2.02}}
+    text = twins._split_text([tied, clear])
+    assert "breakable_grains@1: `test=triaxial,s3>=20MPa` (brazilian 3.66, triaxial,s3>=20MPa 3.68, a near tie: " \
+           "the runner-up at 0.99 of it)" in text
+    assert "platen_friction@1: `test=ucs` (ucs 3.62, triaxial,s3>=20MPa 2.02)" in text
 
 
 def test_twins_reject_an_unknown_split():

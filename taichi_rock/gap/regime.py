@@ -27,6 +27,10 @@ HIGH_S3 = "test=triaxial,s3>=20MPa"
 REGIMES = ("test=ucs", "test=brazilian", "test=cstbd", "test=triaxial,s3<=10MPa", HIGH_S3)
 MIN_CALIBRATION_ROWS = 8  # with 5 knobs: enough rows left for the baseline's chi^2 and a candidate's fit
 ATTAINABLE_G = math.sqrt(1 / 0.3 ** 2 - 1)  # noise-free gap before that the shrinkage criterion needs
+# a runner-up regime at >= this share of the largest gap is a near tie: a small change of the design or
+# of the regression can move the split (rule 16 of docs/gap/strength_bias/rules.md: friction softening
+# at 0.5 on the analytic stand-in, 2.54 / 2.42 -> 2.51 / 2.56, moved all three labs)
+NEAR_TIE = 0.95
 
 
 def noise_free_lab(sim, cond_rows, plan, effect, strength, specimens, rock="kirchberg") -> list:
@@ -72,3 +76,10 @@ def shows_most(gaps: dict) -> str:
     """The regime of the largest noise-free gap (ties: the earlier in ``REGIMES``)."""
     ok = {k: v for k, v in gaps.items() if v is not None}
     return max(ok, key=lambda k: (ok[k], -list(gaps).index(k)))
+
+
+def runner_up_share(gaps: dict):
+    """The second-largest noise-free gap over the largest (None with fewer than two regimes or a
+    largest gap of zero): at ``NEAR_TIE`` or more the split ``shows_most`` picks is a near tie."""
+    ok = sorted((v for v in gaps.values() if v is not None), reverse=True)
+    return ok[1] / ok[0] if len(ok) >= 2 and ok[0] > 0 else None

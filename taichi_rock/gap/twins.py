@@ -209,13 +209,19 @@ def _split_text(results) -> str:
     for r in results:
         if r.get("regime_gaps"):
             seen.setdefault(f"{r['hidden']}@{r['strength']:g}", (r["withheld"], r["regime_gaps"]))
+
+    def tie(gaps):
+        share = regime.runner_up_share(gaps)
+        near = share is not None and share >= regime.NEAR_TIE
+        return f", a near tie: the runner-up at {share:.2f} of it" if near else ""
     per = "; ".join(f"{k}: `{w}` (" + ", ".join(f"{reg.replace('test=', '')} {fmt(g)}" for reg, g in gaps.items())
-                    + ")" for k, (w, gaps) in seen.items())
+                    + tie(gaps) + ")" for k, (w, gaps) in seen.items())
     return ("Withheld rows (`--split shows-most`, `taichi_rock.gap.regime`): for each hidden effect and strength "
             "the regime where it shows most, chosen before any lab value is seen: the largest gap the calibrated "
             "baseline leaves on a regime's rows when the lab is the effect's own design realisations without "
             f"noise (the criterion needs >= {regime.ATTAINABLE_G:.1f}); controls and the unlisted cause withhold "
-            f"`{HIGH_S3}`. {per}.")
+            f"`{HIGH_S3}`; a runner-up at >= {regime.NEAR_TIE:.2f} of the largest gap is marked a near tie (a small "
+            f"change of the design can move such a split). {per}.")
 
 
 def _sep(sep):
