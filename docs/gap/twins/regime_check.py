@@ -6,7 +6,7 @@ alone (no synthetic lab), against a committed twin table's (rule 17 of
 
 Runs (or reads from ``--cache``) the design of the committed command (``--strengths 0.5,1
 --effect-seeds 20``, coarse Kirchberg II), then ``regime.regime_gaps`` for each (effect,
-strength) the table holds, with 5 specimens, and prints both sets of noise-free gaps and splits.
+strength) the table holds, nearest ties first, with 5 specimens, and prints both sets of noise-free gaps and splits.
 """
 import argparse
 import json
@@ -40,11 +40,14 @@ def main(argv=None):
         plan = twins.design_plan(**design)
         sim.observe([p for _, _, p in plan.design_points(HALF_WIDTH)], rows, allow_failed=True)
         out = []
-        for (effect, strength), (w_old, g_old) in old.items():
+        # the nearest ties of the committed splits first: those the fix may move
+        order = sorted(old.items(), key=lambda kv: -(regime.runner_up_share(kv[1][1]) or 0.0))
+        for (effect, strength), (w_old, g_old) in order:
             g = regime.regime_gaps(sim, rows, design, effect, strength, 5)
             w = regime.shows_most(g)
             out.append({"effect": effect, "strength": strength, "withheld_committed": w_old, "withheld": w,
                         "gaps_committed": g_old, "gaps": g, "runner_up_share": regime.runner_up_share(g)})
+            pathlib.Path(args.out).write_text(json.dumps(out, indent=1))  # what is done so far
             print(f"{effect}@{strength:g}: {w_old} -> {w}; " + ", ".join(
                 f"{k.replace('test=', '')} {g_old.get(k) or 0:.2f} -> {v or 0:.2f}" for k, v in g.items()), flush=True)
         pathlib.Path(args.out).write_text(json.dumps(out, indent=1))
