@@ -6,12 +6,12 @@ alone (no synthetic lab), against a committed twin table's (rule 17 of
 
 Runs (or reads from ``--cache``) the design of the committed command (``--strengths 0.5,1
 --effect-seeds 20``, coarse Kirchberg II), then ``regime.regime_gaps`` for each (effect,
-strength) the table holds, nearest ties first, with 5 specimens, and prints both sets of noise-free gaps and splits.
+strength) the table holds, nearest ties first, with 5 specimens, and prints both sets of
+noise-free gaps and splits.
 """
 import argparse
 import json
 import pathlib
-import sys
 
 
 def main(argv=None):
@@ -21,20 +21,17 @@ def main(argv=None):
     ap.add_argument("--cache", default="results/gap/cache")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
-    from dask.distributed import Client, LocalCluster
-
     from taichi_rock.gap import regime, synth, twins
+    from taichi_rock.gap.cli import make_simulator
     from taichi_rock.gap.diagnose import HALF_WIDTH
-    from taichi_rock.gap.simulators import DEMSimulator
     old = {}
     for r in json.loads(pathlib.Path(args.committed).read_text()):
         if r.get("regime_gaps"):
             old.setdefault((r["hidden"], float(r["strength"])), (r["withheld"], r["regime_gaps"]))
-    cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    client = Client(cluster)
+    # the simulator and Dask cluster exactly as `taichi-rock gap twins` makes them
+    sim, close = make_simulator(argparse.Namespace(simulator="dem", scheduler=None, workers=args.workers,
+                                                   resolution="coarse", cache=args.cache), "kirchberg")
     try:
-        sim = DEMSimulator("kirchberg", cache_dir=args.cache, client=client,
-                           progress=lambda m: print(m, file=sys.stderr))
         design = {"strengths": (0.5, 1.0), "lhs_points": None, "effect_seeds": 20, "effect_seed_start": 0}
         rows = synth.parse_tests("standard")
         plan = twins.design_plan(**design)
@@ -47,13 +44,11 @@ def main(argv=None):
             w = regime.shows_most(g)
             out.append({"effect": effect, "strength": strength, "withheld_committed": w_old, "withheld": w,
                         "gaps_committed": g_old, "gaps": g, "runner_up_share": regime.runner_up_share(g)})
-            pathlib.Path(args.out).write_text(json.dumps(out, indent=1))  # what is done so far
+            pathlib.Path(args.out).write_text(json.dumps(out, indent=1))  # what is done so far survives a kill
             print(f"{effect}@{strength:g}: {w_old} -> {w}; " + ", ".join(
                 f"{k.replace('test=', '')} {g_old.get(k) or 0:.2f} -> {v or 0:.2f}" for k, v in g.items()), flush=True)
-        pathlib.Path(args.out).write_text(json.dumps(out, indent=1))
     finally:
-        client.close()
-        cluster.close()
+        close()
 
 
 if __name__ == "__main__":
